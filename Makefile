@@ -1,0 +1,32 @@
+# The two commands a newcomer runs on a bare clone: `make demo` and `make test`.
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+PIP    := $(BIN)/python -m pip
+
+.PHONY: demo test bench lint clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --upgrade pip
+
+# `make demo`: core install only (no torch), then the end-to-end demo on built-in synthetic data.
+demo: $(BIN)/python
+	$(PIP) install --quiet -e ".[plot]"
+	$(BIN)/hapticlearn demo --out demo_out --seed 0
+
+# `make test`: every extra, then the whole suite (real-data tests run where ../shared/datasets exists).
+test: $(BIN)/python
+	$(PIP) install --quiet -e ".[all,test]"
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/python -m pytest -q -p no:cacheprovider
+
+bench: $(BIN)/python
+	$(PIP) install --quiet -e ".[all,test]"
+	$(BIN)/python benchmarks/run_all.py
+
+lint: $(BIN)/python
+	$(BIN)/ruff check src tests benchmarks
+
+clean:
+	rm -rf $(VENV) demo_out bench_out .pytest_cache

@@ -1,0 +1,546 @@
+"""`TrialSet`: an ordered collection of trials with a metadata table and object-level labels.
+
+Modelled on MNE's ``Epochs``: one metadata row per trial, indexing returns a new object, labels live
+in object-level tables joined by object id (every trial of an object shares them).
+"""
+
+from __future__ import annotations
+
+import copy as _copy
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+
+from ._trial import LazyArray, Signal, Trial, _materialise, check_name
+
+__all__ = ["TrialSet"]
+
+Align = Literal["resample", "truncate", "pad"]
+
+
+def _resample_linear(x: np.ndarray, n: int) -> np.ndarray:
+    """Linearly interpolate each row of ``x`` onto ``n`` points spanning the same duration."""
+    if x.shape[1] == n:
+        return x
+    if x.shape[1] == 1:
+        return np.repeat(x, n, axis=1)
+    old = np.linspace(0.0, 1.0, x.shape[1])
+    new = np.linspace(0.0, 1.0, n)
+    return np.stack([np.interp(new, old, row) for row in x])
+
+
+class TrialSet:
+    """An ordered collection of :class:`Trial` with metadata and object-level labels.
+
+    Parameters
+    ----------
+    trials : sequence of Trial
+        Trial ids must be unique.
+    objects : DataFrame, optional
+        One row per object, indexed by object id: single-label properties (``category``,
+        ``material``, ``hardness``…) and descriptions (``name``). Objects that have trials but no row
+        get one with missing values; rows for objects without trials are an error.
+    multilabels : mapping of str to DataFrame, optional
+        Multi-label tasks (``"adjectives"``): a 0/1 table per task, indexed by object id, one column
+        per label.
+    object_images : mapping of str to mapping of str to array, optional
+        Images that belong to an object rather than a trial (turntable photos): ``{object_id: {view:
+        image}}``. They pair with trials only through the object (see :meth:`sample_pairs`).
+    provenance : mapping of str to str, optional
+        Where the data comes from: ``source``, ``licence``, ``citation``…
+
+    Examples
+    --------
+    >>> from hapticlearn.sim import make_demo_trials
+    >>> trials = make_demo_trials(n_objects=4, n_trials=3, random_state=0)
+    >>> len(trials), trials.n_objects
+    (12, 4)
+    >>> X = trials.to_array(eps=["squeeze"], modalities=["biotac0"], n_timepoints=50)
+    >>> X.shape
+    (12, 22, 50)
+    """
+
+    def __init__(
+        self,
+        trials: Sequence[Trial],
+        *,
+        objects: pd.DataFrame | None = None,
+        multilabels: Mapping[str, pd.DataFrame] | None = None,
+        object_images: Mapping[str, Mapping[str, np.ndarray | LazyArray]] | None = None,
+        provenance: Mapping[str, str] | None = None,
+    ) -> None:
+        self._trials: list[Trial] = list(trials)
+        for i, t in enumerate(self._trials):
+            if not isinstance(t, Trial):
+                raise TypeError(f"trials[{i}] is a {type(t).__name__}, not a Trial")
+        ids = [t.trial_id for t in self._trials]
+        if len(set(ids)) != len(ids):
+            dup = sorted({i for i in ids if ids.count(i) > 1})
+            raise ValueError(f"duplicate trial ids: {dup[:10]}")
+        present = list(dict.fromkeys(t.object_id for t in self._trials))
+        self.objects = self._check_objects(objects, present)
+        self.multilabels = {
+            check_name(task, "multilabel task"): self._check_multilabel(task, table, present)
+            for task, table in (multilabels or {}).items()
+        }
+        self.object_images: dict[str, dict[str, np.ndarray | LazyArray]] = {}
+        for obj, views in (object_images or {}).items():
+            if str(obj) not in self.objects.index:
+                raise ValueError(f"object images for unknown object {obj!r} (no trial explores it)")
+            self.object_images[str(obj)] = {check_name(v, "image view"): img for v, img in views.items()}
+        self.provenance = {str(k): str(v) for k, v in (provenance or {}).items()}
+        self._metadata: pd.DataFrame | None = None
+
+    # -- validation --------------------------------------------------------------------------
+    @staticmethod
+    def _check_objects(objects: pd.DataFrame | None, present: list[str]) -> pd.DataFrame:
+        if objects is None:
+            objects = pd.DataFrame(index=pd.Index(present, name="object_id"))
+        objects = objects.copy()
+        objects.index = objects.index.astype(str)
+        objects.index.name = "object_id"
+        if objects.index.has_duplicates:
+            raise ValueError(
+                f"duplicate object ids in the objects table: {objects.index[objects.index.duplicated()].tolist()}"
+            )
+        unknown = objects.index.difference(pd.Index(present))
+        if len(unknown):
+            raise ValueError(f"labels for unknown objects (no trial explores them): {sorted(unknown)[:10]}")
+        missing = [o for o in present if o not in objects.index]
+        if missing:
+            objects = pd.concat([objects, pd.DataFrame(index=pd.Index(missing, name="object_id"))])
+        return objects.loc[present]
+
+    @staticmethod
+    def _check_multilabel(task: str, table: pd.DataFrame, present: list[str]) -> pd.DataFrame:
+        table = table.copy()
+        table.index = table.index.astype(str)
+        table.index.name = "object_id"
+        table.columns = [str(c) for c in table.columns]
+        unknown = table.index.difference(pd.Index(present))
+        if len(unknown):
+            raise ValueError(f"multilabel task {task!r}: labels for unknown objects {sorted(unknown)[:10]}")
+        values = table.to_numpy()
+        if not np.isin(values, (0, 1)).all():
+            raise ValueError(f"multilabel task {task!r}: values must be 0 or 1")
+        return table.astype(np.int8).loc[[o for o in present if o in table.index]]
+
+    # -- sizes and tables -------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self._trials)
+
+    @property
+    def shape(self) -> tuple[int]:
+        """``(n_trials,)``; lets scikit-learn index a TrialSet like an array."""
+        return (len(self._trials),)
+
+    @property
+    def n_objects(self) -> int:
+        return len(self.objects)
+
+    @property
+    def trials(self) -> list[Trial]:
+        return list(self._trials)
+
+    @property
+    def trial_ids(self) -> np.ndarray:
+        return np.array([t.trial_id for t in self._trials], dtype=object)
+
+    @property
+    def groups(self) -> np.ndarray:
+        """Object id of every trial: the ``groups`` for object-held-out splitting."""
+        return np.array([t.object_id for t in self._trials], dtype=object)
+
+    @property
+    def metadata(self) -> pd.DataFrame:
+        """One row per trial: ``trial_id``, ``object_id`` and every key of the trials' ``meta``."""
+        if self._metadata is None:
+            rows = [{"trial_id": t.trial_id, "object_id": t.object_id, **t.meta} for t in self._trials]
+            self._metadata = pd.DataFrame(rows, columns=None if rows else ["trial_id", "object_id"])
+        return self._metadata.copy()
+
+    @property
+    def eps(self) -> list[str]:
+        """EPs recorded in at least one trial, in order of first appearance."""
+        return list(dict.fromkeys(ep for t in self._trials for ep in t.eps))
+
+    def modalities(self, ep: str | None = None) -> list[str]:
+        """Modalities recorded (in ``ep`` or in any EP), in order of first appearance."""
+        out: dict[str, None] = {}
+        for t in self._trials:
+            if ep is None:
+                out.update(dict.fromkeys(t.modalities()))
+            elif ep in t.signals:
+                out.update(dict.fromkeys(t.signals[ep]))
+        return list(out)
+
+    @property
+    def tasks(self) -> dict[str, str]:
+        """Label tasks and their kind: ``"single"`` (a column of :attr:`objects`) or ``"multilabel"``."""
+        out = {c: "single" for c in self.objects.columns}
+        out.update({t: "multilabel" for t in self.multilabels})
+        return out
+
+    # -- indexing ---------------------------------------------------------------------------
+    def __iter__(self) -> Iterator[Trial]:
+        return iter(self._trials)
+
+    def __getitem__(self, key: Any) -> Trial | TrialSet:
+        """``ts[i]`` → Trial; ``ts[slice | int array | bool mask | list]`` → TrialSet; ``ts["query"]``."""
+        if isinstance(key, tuple) and len(key) == 2 and key[1] is Ellipsis:  # scikit-learn's X[idx, ...]
+            key = key[0]
+        if isinstance(key, (int, np.integer)):
+            return self._trials[int(key)]
+        if isinstance(key, str):
+            return self.query(key)
+        if isinstance(key, slice):
+            return self._subset(np.arange(len(self))[key])
+        idx = np.asarray(key)
+        if idx.dtype == bool:
+            if idx.shape != (len(self),):
+                raise IndexError(f"boolean mask of shape {idx.shape} for a TrialSet of {len(self)} trials")
+            idx = np.flatnonzero(idx)
+        elif idx.size == 0:
+            idx = idx.astype(int)
+        elif not np.issubdtype(idx.dtype, np.integer):
+            raise IndexError(f"cannot index a TrialSet with an array of dtype {idx.dtype}")
+        if idx.ndim != 1:
+            raise IndexError(f"index arrays must be 1-D, got shape {idx.shape}")
+        if idx.size and (idx.max() >= len(self) or idx.min() < -len(self)):
+            raise IndexError(f"index out of range for a TrialSet of {len(self)} trials")
+        return self._subset(idx)
+
+    def _subset(self, idx: np.ndarray) -> TrialSet:
+        trials = [self._trials[i] for i in idx]
+        present = list(dict.fromkeys(t.object_id for t in trials))
+        return TrialSet(
+            trials,
+            objects=self.objects.loc[present],
+            multilabels={k: v.loc[[o for o in present if o in v.index]] for k, v in self.multilabels.items()},
+            object_images={o: v for o, v in self.object_images.items() if o in present},
+            provenance=self.provenance,
+        )
+
+    def query(self, expr: str) -> TrialSet:
+        """Trials whose metadata (joined with the object table) satisfies a pandas query ``expr``."""
+        table = self.metadata
+        extra = [c for c in self.objects.columns if c not in table.columns]
+        table = table.join(self.objects[extra], on="object_id")
+        try:
+            mask = table.eval(expr)
+        except Exception as err:
+            raise ValueError(f"cannot evaluate query {expr!r} on columns {list(table.columns)}: {err}") from err
+        return self[np.asarray(mask, dtype=bool)]
+
+    def split(self, by: str = "object_id") -> dict[Any, TrialSet]:
+        """Split into one TrialSet per value of a metadata or object column (braindecode's ``split``)."""
+        table = self.metadata
+        if by not in table.columns:
+            if by not in self.objects.columns:
+                raise KeyError(f"no metadata or object column {by!r}")
+            values = self.objects[by].reindex(table["object_id"]).to_numpy()
+        else:
+            values = table[by].to_numpy()
+        return {v: self[np.flatnonzero(values == v)] for v in dict.fromkeys(values)}
+
+    def copy(self) -> TrialSet:
+        """A copy whose tables can be changed without touching this one (signals are shared)."""
+        return _copy.copy(self)
+
+    def load(self) -> TrialSet:
+        """Read every lazy signal and image into memory; returns a new TrialSet."""
+        return TrialSet(
+            [t.load() for t in self._trials],
+            objects=self.objects,
+            multilabels=self.multilabels,
+            object_images={o: {k: _materialise(v) for k, v in d.items()} for o, d in self.object_images.items()},
+            provenance=self.provenance,
+        )
+
+    @classmethod
+    def concatenate(cls, trialsets: Sequence[TrialSet]) -> TrialSet:
+        """Join TrialSets; object tables and multilabel tables are merged (they must agree)."""
+        if not trialsets:
+            raise ValueError("nothing to concatenate")
+        objects = pd.concat([ts.objects for ts in trialsets])
+        objects = objects[~objects.index.duplicated()]
+        tasks = dict.fromkeys(t for ts in trialsets for t in ts.multilabels)
+        multilabels = {}
+        for task in tasks:
+            table = pd.concat([ts.multilabels[task] for ts in trialsets if task in ts.multilabels])
+            multilabels[task] = table[~table.index.duplicated()]
+        images: dict[str, dict] = {}
+        for ts in trialsets:
+            images.update(ts.object_images)
+        return cls(
+            [t for ts in trialsets for t in ts],
+            objects=objects,
+            multilabels=multilabels,
+            object_images=images,
+            provenance=trialsets[0].provenance,
+        )
+
+    # -- arrays and labels ------------------------------------------------------------------
+    def _common(self, found: list[list[str]], what: str) -> list[str]:
+        if not found:
+            return []
+        common = [x for x in found[0] if all(x in f for f in found[1:])]
+        if not common:
+            raise ValueError(f"no {what} is shared by all trials")
+        return common
+
+    def to_array(
+        self,
+        eps: Sequence[str] | str | None = None,
+        modalities: Sequence[str] | str | None = None,
+        channels: Sequence[str] | Mapping[str, Sequence[str]] | None = None,
+        *,
+        n_timepoints: int | None = None,
+        align: Align = "resample",
+        pad_value: float = 0.0,
+        return_names: bool = False,
+    ) -> np.ndarray | tuple[np.ndarray, list[str]]:
+        """Stack chosen EPs, modalities and channels into ``(n_cases, n_channels, n_timepoints)``.
+
+        Every (EP, modality) block of every trial is brought to ``n_timepoints`` samples by an
+        explicit rule, then blocks are stacked along the channel axis in the order EP, modality,
+        channel:
+
+        - ``"resample"``: linear interpolation onto ``n_timepoints`` points spanning the block's
+          duration (default length: the shortest block);
+        - ``"truncate"``: keep the first ``n_timepoints`` samples (default: the shortest block);
+          a shorter block is an error naming the trial;
+        - ``"pad"``: pad shorter blocks at the end with ``pad_value`` and cut longer ones
+          (default length: the longest block).
+
+        Parameters
+        ----------
+        eps, modalities : str or list of str, optional
+            Default: those recorded in every trial.
+        channels : list of str or mapping modality -> list of str, optional
+            Channel names kept in every modality (a list), or per modality (a mapping).
+        return_names : bool
+            Also return the ``"ep/modality/channel"`` name of every output channel.
+        """
+        if align not in ("resample", "truncate", "pad"):
+            raise ValueError(f"align must be 'resample', 'truncate' or 'pad', got {align!r}")
+        if not len(self):
+            raise ValueError("to_array on an empty TrialSet")
+        eps = [eps] if isinstance(eps, str) else list(eps) if eps is not None else None
+        modalities = [modalities] if isinstance(modalities, str) else modalities
+        if eps is None:
+            eps = self._common([t.eps for t in self._trials], "EP")
+        if modalities is None:
+            modalities = self._common(
+                [[m for m in t.modalities() if all(m in t.signals.get(e, {}) for e in eps)] for t in self._trials],
+                "modality",
+            )
+        blocks: list[tuple[str, str, tuple[str, ...] | None]] = []
+        for ep in eps:
+            for mod in modalities:
+                if channels is None:
+                    chs = None
+                elif isinstance(channels, Mapping):
+                    chs = tuple(channels[mod]) if mod in channels else None
+                else:
+                    chs = tuple(channels)
+                blocks.append((ep, mod, chs))
+
+        per_trial: list[list[np.ndarray]] = []
+        names: list[str] = []
+        reference: list[tuple[str, ...]] = []
+        for i, t in enumerate(self._trials):
+            arrays = []
+            for ep, mod, chs in blocks:
+                try:
+                    sig = t.signal(ep, mod)
+                except KeyError as err:
+                    raise KeyError(f"trials[{i}]: {err.args[0]}") from None
+                if chs is not None:
+                    sig = sig.pick(list(chs))
+                if i == 0:
+                    reference.append(sig.ch_names)
+                    names.extend(f"{ep}/{mod}/{c}" for c in sig.ch_names)
+                elif sig.ch_names != reference[len(arrays)]:
+                    raise ValueError(
+                        f"trial {t.trial_id!r}, EP {ep!r}, modality {mod!r}: channels {sig.ch_names} "
+                        f"differ from the first trial's {reference[len(arrays)]}; pass channels=... to choose"
+                    )
+                arrays.append(sig.data)
+            per_trial.append(arrays)
+
+        lengths = np.array([[a.shape[1] for a in arrays] for arrays in per_trial])
+        if n_timepoints is None:
+            n_timepoints = int(lengths.max() if align == "pad" else lengths.min())
+        if n_timepoints < 1:
+            raise ValueError(f"n_timepoints must be >= 1, got {n_timepoints}")
+        out = np.empty((len(self), len(names), n_timepoints))
+        for i, arrays in enumerate(per_trial):
+            row = []
+            for (ep, mod, _), a in zip(blocks, arrays):
+                if align == "resample":
+                    row.append(_resample_linear(a, n_timepoints))
+                elif align == "truncate":
+                    if a.shape[1] < n_timepoints:
+                        raise ValueError(
+                            f"trial {self._trials[i].trial_id!r}, EP {ep!r}, modality {mod!r} has "
+                            f"{a.shape[1]} samples, fewer than n_timepoints={n_timepoints}; use align='pad'"
+                        )
+                    row.append(a[:, :n_timepoints])
+                else:
+                    padded = np.full((a.shape[0], n_timepoints), float(pad_value))
+                    k = min(a.shape[1], n_timepoints)
+                    padded[:, :k] = a[:, :k]
+                    row.append(padded)
+            out[i] = np.concatenate(row, axis=0)
+        return (out, names) if return_names else out
+
+    def labels(self, task: str) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(y, classes)`` for ``task``.
+
+        ``y`` is 1-D for a single-label task (an :attr:`objects` column or a metadata column) and a
+        ``(n_trials, n_labels)`` 0/1 matrix for a multi-label task; ``classes`` lists the class or
+        label names (for single-label tasks, every value the object table knows, sorted).
+        """
+        objects = self.groups
+        if task in self.multilabels:
+            table = self.multilabels[task]
+            missing = sorted(set(objects) - set(table.index))
+            if missing:
+                raise ValueError(f"task {task!r}: no labels for objects {missing[:10]}")
+            return table.loc[objects].to_numpy(), np.asarray(table.columns, dtype=object)
+        if task in self.objects.columns:
+            column = self.objects[task]
+            y = column.loc[objects].to_numpy()
+        elif task in self.metadata.columns and task not in ("trial_id", "object_id"):
+            column = self.metadata[task]
+            y = column.to_numpy()
+        else:
+            raise KeyError(f"unknown task {task!r}; this TrialSet has tasks {sorted(self.tasks)}")
+        missing_mask = pd.isna(y)
+        if missing_mask.any():
+            bad = sorted(set(objects[missing_mask]))
+            raise ValueError(f"task {task!r}: no label for objects {bad[:10]}")
+        classes = np.asarray(sorted(column.dropna().unique()))
+        return y, classes
+
+    # -- images -----------------------------------------------------------------------------
+    def object_image(self, object_id: str, view: str) -> np.ndarray:
+        """An object-level image as an array (read from disk if lazy)."""
+        try:
+            return _materialise(self.object_images[object_id][view])
+        except KeyError:
+            raise KeyError(f"no image {view!r} of object {object_id!r}") from None
+
+    def sample_pairs(
+        self, n_touches: int, *, n_pairs: int | None = None, random_state: int | None = None
+    ) -> pd.DataFrame:
+        """Pair object images with touches of the same object, seeded.
+
+        Each row pairs one photo (``object_id``, ``view``) with ``n_touches`` distinct trials of that
+        object (row positions in ``trials``), drawn without replacement — one photo with k touches,
+        as Corradi et al. (paper 002) do. By default one pair per photo.
+        """
+        rng = np.random.default_rng(random_state)
+        by_object = pd.Series(np.arange(len(self))).groupby(self.groups).apply(list).to_dict()
+        photos = [(o, v) for o, views in self.object_images.items() for v in views]
+        if not photos:
+            raise ValueError("this TrialSet has no object images to pair")
+        if n_pairs is not None:
+            photos = [photos[i] for i in rng.choice(len(photos), size=n_pairs, replace=n_pairs > len(photos))]
+        rows = []
+        for obj, view in photos:
+            pool = by_object.get(obj, [])
+            if len(pool) < n_touches:
+                raise ValueError(f"object {obj!r} has {len(pool)} trials, fewer than n_touches={n_touches}")
+            rows.append({"object_id": obj, "view": view, "trials": tuple(rng.choice(pool, n_touches, replace=False))})
+        return pd.DataFrame(rows)
+
+    # -- files and display ------------------------------------------------------------------
+    def save(self, fname: str | Path, *, overwrite: bool = False) -> Path:
+        """Write to the hapticlearn HDF5 format (``docs/format.md``), atomically."""
+        from .io import write_trialset
+
+        return write_trialset(self, fname, overwrite=overwrite)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        arrays: Mapping[str, np.ndarray],
+        *,
+        sfreq: Mapping[str, float],
+        object_ids: Sequence[str],
+        ch_names: Mapping[str, Sequence[str]] | None = None,
+        trial_ids: Sequence[str] | None = None,
+        objects: pd.DataFrame | None = None,
+        multilabels: Mapping[str, pd.DataFrame] | None = None,
+    ) -> TrialSet:
+        """Build a TrialSet from ``{"ep/modality": array (n_trials, n_channels, n_samples)}``.
+
+        The door for data that did not come from a reader (MNE's ``EpochsArray``).
+        """
+        n = len(object_ids)
+        trial_ids = list(trial_ids) if trial_ids is not None else [f"trial{i:05d}" for i in range(n)]
+        signals: list[dict[str, dict[str, Signal]]] = [{} for _ in range(n)]
+        for key, arr in arrays.items():
+            if key.count("/") != 1:
+                raise ValueError(f"array keys must be 'ep/modality', got {key!r}")
+            ep, mod = key.split("/")
+            arr = np.asarray(arr, dtype=float)
+            if arr.ndim != 3 or arr.shape[0] != n:
+                raise ValueError(f"{key!r}: expected shape ({n}, n_channels, n_samples), got {arr.shape}")
+            if key not in sfreq:
+                raise KeyError(f"no sampling rate for {key!r} in sfreq")
+            names = list(ch_names[key]) if ch_names and key in ch_names else [f"ch{c}" for c in range(arr.shape[1])]
+            for i in range(n):
+                signals[i].setdefault(ep, {})[mod] = Signal(arr[i], sfreq[key], names)
+        trials = [Trial(s, trial_id=tid, object_id=o) for s, tid, o in zip(signals, trial_ids, object_ids)]
+        return cls(trials, objects=objects, multilabels=multilabels)
+
+    def info(self) -> dict[str, Any]:
+        """A JSON-ready summary: counts, EPs, modalities with rates and channel counts, tasks."""
+        mods: dict[str, dict[str, Any]] = {}
+        for t in self._trials:
+            for ep, sigs in t.signals.items():
+                for m, s in sigs.items():
+                    entry = mods.setdefault(m, {"sfreq": s.sfreq, "n_channels": s.n_channels, "eps": []})
+                    if ep not in entry["eps"]:
+                        entry["eps"].append(ep)
+        return {
+            "n_trials": len(self),
+            "n_objects": self.n_objects,
+            "eps": self.eps,
+            "modalities": mods,
+            "tasks": self.tasks,
+            "n_trial_images": sum(len(t.images) for t in self._trials),
+            "n_object_images": sum(len(v) for v in self.object_images.values()),
+            "provenance": self.provenance,
+        }
+
+    def __repr__(self) -> str:
+        return (
+            f"<TrialSet | {len(self)} trials | {self.n_objects} objects | EPs {self.eps} | tasks {sorted(self.tasks)}>"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TrialSet):
+            return NotImplemented
+        return (
+            self._trials == other._trials
+            and self.objects.equals(other.objects)
+            and self.multilabels.keys() == other.multilabels.keys()
+            and all(self.multilabels[k].equals(other.multilabels[k]) for k in self.multilabels)
+            and self.provenance == other.provenance
+            and {o: set(v) for o, v in self.object_images.items()}
+            == {o: set(v) for o, v in other.object_images.items()}
+            and all(
+                np.array_equal(self.object_image(o, v), other.object_image(o, v))
+                for o, views in self.object_images.items()
+                for v in views
+            )
+        )
+
+    __hash__ = None  # type: ignore[assignment]

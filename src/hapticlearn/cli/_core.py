@@ -1,0 +1,104 @@
+"""Core commands: ``--version``, ``sys-info``, ``info`` and ``demo``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from ._util import console, fail, print_json
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        from .._version import __version__
+
+        typer.echo(f"hapticlearn {__version__}")
+        raise typer.Exit()
+
+
+def register(app: typer.Typer) -> None:
+    @app.callback()
+    def root(
+        version: Annotated[
+            bool | None,
+            typer.Option("--version", callback=_version_callback, is_eager=True, help="Print the version."),
+        ] = None,
+    ) -> None:
+        """hapticlearn: learn what objects are like from what a robot feels when it touches them."""
+
+    @app.command("sys-info")
+    def sys_info_cli(as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False) -> None:
+        """Versions of Python, hapticlearn and the optional extras found."""
+        from ..utils import sys_info
+
+        info = sys_info()
+        if as_json:
+            print_json(info)
+            return
+        table = Table(title=f"hapticlearn {info['hapticlearn']} on Python {info['python']}")
+        table.add_column("extra")
+        table.add_column("package")
+        table.add_column("version")
+        for pkg, ver in info["core"].items():
+            table.add_row("core", pkg, ver or "[red]missing[/]")
+        for extra, pkgs in info["extras"].items():
+            for pkg, ver in pkgs.items():
+                table.add_row(extra, pkg, ver or "[dim]not installed[/]")
+        console.print(table)
+
+    @app.command("info")
+    def info_cli(
+        file: Annotated[Path, typer.Argument(help="A hapticlearn HDF5 file.")],
+        as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    ) -> None:
+        """Trials, objects, EPs, modalities with rates and channel counts, and label tasks of FILE."""
+        from ..io import FormatError, read_trialset
+
+        try:
+            info = read_trialset(file, preload=False).info()
+        except (FileNotFoundError, FormatError) as err:
+            fail(str(err))
+        info["file"] = str(file)
+        if as_json:
+            print_json(info)
+            return
+        console.print(f"[bold]{file}[/]: {info['n_trials']} trials of {info['n_objects']} objects")
+        console.print(f"EPs: {', '.join(info['eps'])}")
+        table = Table("modality", "sfreq (Hz)", "channels", "EPs")
+        for mod, m in info["modalities"].items():
+            table.add_row(mod, f"{m['sfreq']:g}", str(m["n_channels"]), ", ".join(m["eps"]))
+        console.print(table)
+        tasks = ", ".join(f"{t} ({k})" for t, k in info["tasks"].items()) or "none"
+        console.print(f"label tasks: {tasks}")
+        console.print(f"images: {info['n_trial_images']} per-trial, {info['n_object_images']} per-object")
+
+    @app.command("demo")
+    def demo_cli(
+        out: Annotated[Path, typer.Option("--out", "-o", help="Folder for report.json and the figure.")] = Path(
+            "demo_out"
+        ),
+        seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = True,
+    ) -> None:
+        """Run the end-to-end demo: synthetic corpus → features → classifier → objects held out."""
+        from ..demo import run_demo
+
+        with console.status("running the demo"):
+            try:
+                report = run_demo(out, seed=seed, overwrite=overwrite)
+            except FileExistsError as err:
+                fail(str(err))
+        table = Table(title=f"Task: {report['task']} — {report['split']}")
+        for col in ("class", "precision", "recall", "f1", "support"):
+            table.add_column(col)
+        for cls, m in report["per_class"].items():
+            table.add_row(cls, f"{m['precision']:.2f}", f"{m['recall']:.2f}", f"{m['f1']:.2f}", str(m["support"]))
+        console.print(table)
+        console.print(
+            f"accuracy on {report['n_test_objects']} unfelt objects: [bold]{report['accuracy']:.3f}[/] "
+            f"(chance {report['chance']:.3f}); trained on {report['n_train_objects']} objects"
+        )
+        console.print(f"report written to {out / 'report.json'}")

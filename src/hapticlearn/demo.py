@@ -1,0 +1,101 @@
+"""The end-to-end demo: synthetic corpus → features → classifier → object-held-out split → report."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from sklearn.ensemble import RandomForestClassifier
+from sklearn.metrics import accuracy_score, confusion_matrix, precision_recall_fscore_support
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from .evaluation import object_train_test_split
+from .features import ChannelStatistics
+from .sim import make_demo_trials
+from .utils import logger, sys_info
+
+__all__ = ["run_demo"]
+
+
+def run_demo(
+    out_dir: str | Path, *, seed: int = 0, n_objects: int = 20, n_trials: int = 6, overwrite: bool = False
+) -> dict[str, Any]:
+    """Run the demo and write ``report.json`` and ``confusion_matrix.png`` into ``out_dir``.
+
+    Material is predicted for objects the model never touched (25 % of objects held out, every
+    material present in test). Returns the report.
+    """
+    start = time.perf_counter()
+    out = Path(out_dir)
+    report_path = out / "report.json"
+    if report_path.exists() and not overwrite:
+        raise FileExistsError(f"{report_path} exists; pass overwrite=True to replace it")
+    out.mkdir(parents=True, exist_ok=True)
+    trials = make_demo_trials(n_objects=n_objects, n_trials=n_trials, random_state=seed)
+    y, classes = trials.labels("material")
+    train, test = object_train_test_split(trials.groups, test_size=0.25, stratify=y, random_state=seed)
+    logger.info("demo: %d train trials, %d test trials", len(train), len(test))
+    model = make_pipeline(ChannelStatistics(), StandardScaler(), RandomForestClassifier(200, random_state=seed))
+    model.fit(trials[train], y[train])
+    pred = model.predict(trials[test])
+    p, r, f1, support = precision_recall_fscore_support(y[test], pred, labels=classes, zero_division=0)
+    cm = confusion_matrix(y[test], pred, labels=classes)
+    report = {
+        "task": "material",
+        "split": "object-held-out (25 % of objects, stratified by material)",
+        "n_train_objects": int(len(np.unique(trials.groups[train]))),
+        "n_test_objects": int(len(np.unique(trials.groups[test]))),
+        "n_train_trials": int(len(train)),
+        "n_test_trials": int(len(test)),
+        "accuracy": float(accuracy_score(y[test], pred)),
+        "chance": float(np.max(np.unique(y[test], return_counts=True)[1]) / len(test)),
+        "per_class": {
+            str(c): {"precision": float(p[i]), "recall": float(r[i]), "f1": float(f1[i]), "support": int(support[i])}
+            for i, c in enumerate(classes)
+        },
+        "classes": [str(c) for c in classes],
+        "confusion_matrix": cm.tolist(),
+        "test_objects": sorted(map(str, np.unique(trials.groups[test]))),
+        "config": {
+            "seed": seed,
+            "n_objects": n_objects,
+            "n_trials": n_trials,
+            "pipeline": [type(s).__name__ for s in model.named_steps.values()],
+        },
+        "versions": sys_info(),
+        "leaky": False,
+    }
+    report["figure"] = _plot_confusion(cm, classes, out / "confusion_matrix.png")
+    report["wall_time_s"] = round(time.perf_counter() - start, 3)
+    tmp = report_path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(report, indent=2))
+    tmp.replace(report_path)
+    return report
+
+
+def _plot_confusion(cm: np.ndarray, classes, path: Path) -> str | None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        logger.warning("matplotlib not installed (pip install 'hapticlearn[plot]'); no confusion-matrix figure")
+        return None
+    fig, ax = plt.subplots(figsize=(4.5, 4))
+    ax.imshow(cm, cmap="Blues")
+    ax.set_xticks(range(len(classes)), [str(c) for c in classes], rotation=45, ha="right")
+    ax.set_yticks(range(len(classes)), [str(c) for c in classes])
+    for (i, j), v in np.ndenumerate(cm):
+        ax.text(j, i, str(v), ha="center", va="center", color="white" if v > cm.max() / 2 else "black")
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    ax.set_title("Material of unfelt objects")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name

@@ -1,0 +1,5 @@
+"""Feature extractors: scikit-learn transformers from TrialSets (or 3-D arrays) to feature tables."""
+
+from ._statistics import ChannelStatistics
+
+__all__ = ["ChannelStatistics"]

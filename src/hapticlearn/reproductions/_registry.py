@@ -1,0 +1,52 @@
+"""The registry behind ``hapticlearn reproduce NAME``."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["REPRODUCTIONS", "Reproduction", "register", "get_reproduction"]
+
+RunFunction = Callable[..., dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """A paper's experiment: ``run(out_dir, *, data=None, fast=False, seed=0)`` returns the results."""
+
+    name: str
+    paper: str
+    description: str
+    run: RunFunction
+    default_data: str = "synthetic"
+
+
+REPRODUCTIONS: dict[str, Reproduction] = {}
+
+
+def register(name: str, *, paper: str, description: str, default_data: str = "synthetic"):
+    """Decorator that registers a reproduction's ``run`` function under ``name``."""
+
+    def decorator(func: RunFunction) -> RunFunction:
+        if name in REPRODUCTIONS:
+            raise ValueError(f"reproduction {name!r} is registered twice")
+        REPRODUCTIONS[name] = Reproduction(name, paper, description, func, default_data)
+        return func
+
+    return decorator
+
+
+def get_reproduction(name: str) -> Reproduction:
+    from . import _load_all
+
+    _load_all()
+    if name not in REPRODUCTIONS:
+        raise KeyError(f"unknown reproduction {name!r}; available: {sorted(REPRODUCTIONS)}")
+    return REPRODUCTIONS[name]
+
+
+def run_reproduction(name: str, out_dir: str | Path, **kwargs: Any) -> dict[str, Any]:
+    """Run reproduction ``name`` into ``out_dir``."""
+    return get_reproduction(name).run(Path(out_dir), **kwargs)
