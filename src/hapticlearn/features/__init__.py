@@ -3,3 +3,7 @@
 from ._statistics import ChannelStatistics
 
 __all__ = ["ChannelStatistics"]
+
+# -- tactile features (issue 5) --
+
+# -- vision and optical-tactile features (issue 5) --
