@@ -59,6 +59,7 @@ def run_demo(
         },
         "classes": [str(c) for c in classes],
         "confusion_matrix": cm.tolist(),
+        "train_objects": sorted(map(str, np.unique(trials.groups[train]))),
         "test_objects": sorted(map(str, np.unique(trials.groups[test]))),
         "config": {
             "seed": seed,

@@ -14,7 +14,7 @@ err_console = Console(stderr=True)
 
 def fail(message: str) -> NoReturn:
     """Print ``message`` to stderr and exit with code 1."""
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
     raise typer.Exit(code=1)
 
 
