@@ -178,7 +178,7 @@ def test_nan_samples_in_file_are_refused(saved):
         read_trialset(saved)
     lazy = read_trialset(saved, preload=False)  # lazy: detected when read
     with pytest.raises(FormatError, match="contains NaN or inf"):
-        lazy[2].signal("slide", "biotac0").data
+        _ = lazy[2].signal("slide", "biotac0").data
 
 
 def test_duplicate_trial_ids_in_file(saved):
