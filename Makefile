@@ -8,7 +8,6 @@ PIP    := $(BIN)/python -m pip
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(PIP) install --quiet --upgrade pip
 
 # `make demo`: core install only (no torch), then the end-to-end demo on built-in synthetic data.
 demo: $(BIN)/python
