@@ -17,6 +17,7 @@ import pandas as pd
 from .._trial import Signal, Trial, _materialise
 from .._trialset import TrialSet
 from .._version import __version__
+from ..utils._records import publish_atomically
 
 __all__ = ["write_trialset", "read_trialset", "FormatError", "FORMAT_NAME", "SCHEMA_VERSION"]
 
@@ -185,7 +186,7 @@ def write_trialset(
                 for view, img in views.items():
                     g.create_dataset(view, data=_materialise(img), compression=compression)
         _close_handle(str(path.resolve()))
-        os.replace(tmp, path)
+        publish_atomically(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -13,7 +13,15 @@ import numpy as np
 
 from ._sysinfo import sys_info
 
-__all__ = ["run_record", "write_json", "to_jsonable"]
+__all__ = ["run_record", "write_json", "to_jsonable", "publish_atomically"]
+
+
+def publish_atomically(tmp: str | Path, path: str | Path) -> None:
+    """Give a temporary file the usual permissions (mkstemp makes it 0600), then rename it onto ``path``."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -53,7 +61,7 @@ def write_json(path: str | Path, data: Any, *, overwrite: bool = False) -> Path:
     try:
         with os.fdopen(fd, "w") as f:
             json.dump(to_jsonable(data), f, indent=2)
-        os.replace(tmp, path)
+        publish_atomically(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -1,0 +1,159 @@
+"""Bag of visual words: local keypoint descriptors quantised by a k-means dictionary (the visual model of paper 002)."""
+
+from __future__ import annotations
+
+from numbers import Integral
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.cluster import KMeans
+from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_is_fitted
+
+from ..preprocessing._image_input import collect_images, to_uint8
+from ..preprocessing._images import _cv2, rgb_to_grey
+
+__all__ = ["BagOfVisualWords", "keypoint_descriptors"]
+
+
+def keypoint_descriptors(img: np.ndarray, descriptor: str = "sift", max_keypoints: int = 500) -> np.ndarray:
+    """Local descriptors of one image as float rows: SIFT (128), KAZE (64) or ORB (256 bits as 0/1).
+
+    ORB's binary descriptors are unpacked to bits, so the squared Euclidean distance k-means uses
+    is their Hamming distance. At most ``max_keypoints`` keypoints, the strongest first.
+    """
+    cv2 = _cv2()
+    grey = to_uint8(rgb_to_grey(img))
+    if descriptor == "sift":
+        detector = cv2.SIFT_create(nfeatures=max_keypoints)
+    elif descriptor == "orb":
+        detector = cv2.ORB_create(nfeatures=max_keypoints)
+    elif descriptor == "kaze":
+        detector = cv2.KAZE_create()
+    else:
+        raise ValueError(f"descriptor must be 'sift', 'orb' or 'kaze', got {descriptor!r}")
+    keypoints, desc = detector.detectAndCompute(grey, None)
+    dim = {"sift": 128, "kaze": 64, "orb": 256}[descriptor]
+    if desc is None or not len(keypoints):
+        return np.empty((0, dim), dtype=np.float32)
+    if len(keypoints) > max_keypoints:  # KAZE has no keypoint budget of its own
+        keep = np.argsort([-k.response for k in keypoints], kind="stable")[:max_keypoints]
+        desc = desc[keep]
+    if descriptor == "orb":
+        return np.unpackbits(desc, axis=1).astype(np.float32)
+    return desc.astype(np.float32)
+
+
+class BagOfVisualWords(TransformerMixin, BaseEstimator):
+    """Histogram of visual words: keypoint descriptors assigned to the nearest of ``n_words`` k-means centres.
+
+    Parameters
+    ----------
+    descriptor : {"sift", "orb", "kaze"}, default="sift"
+        Local descriptor (OpenCV). Paper 002 uses SURF, which is patented and absent from the free
+        OpenCV build; SIFT is the closest free choice.
+    n_words : int, default=100
+        Dictionary size (100 in paper 002).
+    max_keypoints : int, default=500
+        Keypoints per image, the strongest first.
+    max_descriptors : int, default=50000
+        At most this many descriptors (drawn at random) go into k-means.
+    dictionary_images : list or array of images, optional
+        Fit the dictionary on these instead of on ``fit``'s ``X`` — paper 002 builds it from a
+        separate set of unrelated images. ``fit`` then only checks ``X``.
+    normalise : {"l1", "l2"} or None, default="l1"
+        Row normalisation of the word counts. An image without keypoints gives a row of zeros.
+    random_state : int, RandomState or None
+        Seeds the descriptor subsample and k-means.
+    image : str, optional
+        Which images of a TrialSet (see :mod:`hapticlearn.preprocessing`).
+
+    Attributes
+    ----------
+    dictionary_ : ndarray of shape (n_words, descriptor_dim)
+        The visual words.
+    n_descriptors_fit_ : int
+        Descriptors k-means was fit on.
+    """
+
+    _parameter_constraints: dict = {
+        "descriptor": [StrOptions({"sift", "orb", "kaze"})],
+        "n_words": [Interval(Integral, 2, None, closed="left")],
+        "max_keypoints": [Interval(Integral, 1, None, closed="left")],
+        "max_descriptors": [Interval(Integral, 1, None, closed="left")],
+        "dictionary_images": ["array-like", None],
+        "normalise": [StrOptions({"l1", "l2"}), None],
+        "random_state": ["random_state"],
+        "image": [str, None],
+    }
+
+    def __init__(
+        self,
+        *,
+        descriptor="sift",
+        n_words=100,
+        max_keypoints=500,
+        max_descriptors=50000,
+        dictionary_images=None,
+        normalise="l1",
+        random_state=None,
+        image=None,
+    ):
+        self.descriptor = descriptor
+        self.n_words = n_words
+        self.max_keypoints = max_keypoints
+        self.max_descriptors = max_descriptors
+        self.dictionary_images = dictionary_images
+        self.normalise = normalise
+        self.random_state = random_state
+        self.image = image
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        return tags
+
+    def _descriptors(self, images) -> list[np.ndarray]:
+        return [keypoint_descriptors(img, self.descriptor, self.max_keypoints) for img in images]
+
+    def fit(self, X, y=None):
+        """Learn the dictionary (on ``dictionary_images`` if given, else on ``X``). Returns self."""
+        self._validate_params()
+        images = collect_images(X, self.image, what="BagOfVisualWords")
+        if self.dictionary_images is not None:
+            images = collect_images(self.dictionary_images, self.image, what="BagOfVisualWords (dictionary_images)")
+        desc = np.concatenate(self._descriptors(images))
+        if len(desc) < self.n_words:
+            raise ValueError(
+                f"{len(images)} images gave {len(desc)} {self.descriptor} descriptors, "
+                f"fewer than n_words={self.n_words}"
+            )
+        rng = check_random_state(self.random_state)
+        if len(desc) > self.max_descriptors:
+            desc = desc[np.sort(rng.choice(len(desc), self.max_descriptors, replace=False))]
+        self.kmeans_ = KMeans(n_clusters=self.n_words, n_init=1, random_state=rng).fit(desc)
+        self.dictionary_ = self.kmeans_.cluster_centers_
+        self.n_descriptors_fit_ = len(desc)
+        return self
+
+    def transform(self, X) -> np.ndarray:
+        """Word histograms, shape ``(n_images, n_words)``."""
+        check_is_fitted(self, "dictionary_")
+        images = collect_images(X, self.image, what="BagOfVisualWords")
+        out = np.zeros((len(images), self.n_words))
+        for i, desc in enumerate(self._descriptors(images)):
+            if not len(desc):
+                continue
+            counts = np.bincount(self.kmeans_.predict(desc), minlength=self.n_words).astype(float)
+            if self.normalise == "l1":
+                counts /= counts.sum()
+            elif self.normalise == "l2":
+                counts /= np.linalg.norm(counts)
+            out[i] = counts
+        return out
+
+    def get_feature_names_out(self, input_features=None) -> np.ndarray:
+        """``bovw_{descriptor}_word{i}``."""
+        check_is_fitted(self, "dictionary_")
+        return np.asarray([f"bovw_{self.descriptor}_word{i}" for i in range(self.n_words)], dtype=object)
