@@ -85,7 +85,8 @@ def _check_fname(fname: str | Path, overwrite: bool) -> Path:
 
 def _write_table(group: h5py.Group, table: pd.DataFrame) -> None:
     group.attrs["columns"] = json.dumps([str(c) for c in table.columns])
-    group.create_dataset("index", data=np.array(table.index.astype(str), dtype=h5py.string_dtype()))
+    index = [str(i) for i in table.index]
+    group.create_dataset("index", data=np.array(index, dtype=object), dtype=h5py.string_dtype())
     for i, col in enumerate(table.columns):
         values = table[col]
         name = f"c{i:04d}"
@@ -94,8 +95,8 @@ def _write_table(group: h5py.Group, table: pd.DataFrame) -> None:
             ds.attrs["kind"] = "numeric"
         else:
             missing = values.isna().to_numpy()
-            text = np.array(["" if m else str(v) for v, m in zip(values, missing)], dtype=h5py.string_dtype())
-            ds = group.create_dataset(name, data=text)
+            text = np.array(["" if m else str(v) for v, m in zip(values, missing)], dtype=object)
+            ds = group.create_dataset(name, data=text, dtype=h5py.string_dtype())
             ds.attrs["kind"] = "string"
             ds.attrs["missing"] = missing
 

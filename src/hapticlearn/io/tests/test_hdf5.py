@@ -212,3 +212,8 @@ def test_write_trialset_function_matches_method(tmp_path):
     ts = make_demo_trials(n_objects=2, n_trials=1)
     write_trialset(ts, tmp_path / "f.hdf5")
     assert read_trialset(tmp_path / "f.hdf5") == ts
+
+
+def test_empty_trialset_round_trips(tmp_path):
+    empty = TrialSet([])
+    assert read_trialset(empty.save(tmp_path / "empty.h5")) == empty

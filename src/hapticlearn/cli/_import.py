@@ -1,0 +1,261 @@
+"""``hapticlearn import csv|npz|table|rosbag``: a user's own recordings → the standard file format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from ._util import console, fail
+
+OnErrorOpt = Annotated[
+    str,
+    typer.Option(
+        "--on-error",
+        help="'raise': stop at the first problem; 'skip': import the good trials and write a report of the rest.",
+    ),
+]
+MappingOpt = Annotated[Path | None, typer.Option("--mapping", "-m", help="YAML or JSON mapping file.")]
+LabelsOpt = Annotated[Path | None, typer.Option("--labels", help="Labels CSV keyed by object.")]
+OutOpt = Annotated[Path, typer.Option("--out", "-o", help="The hapticlearn file to write (.h5).")]
+ReportOpt = Annotated[
+    Path | None, typer.Option("--report", help="Where to write the skip report (default: OUT with .skipped.csv).")
+]
+OverwriteOpt = Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")]
+ModalityOpt = Annotated[
+    list[str] | None,
+    typer.Option("--modality", help="NAME=COL1,COL2,... (repeat for each modality); overrides the mapping's."),
+]
+SfreqOpt = Annotated[float | None, typer.Option("--sfreq", help="Sampling rate in Hz of every modality.")]
+TimeOpt = Annotated[str | None, typer.Option("--time", help="Column of timestamps.")]
+TimeUnitOpt = Annotated[str | None, typer.Option("--time-unit", help="Unit of the timestamps: s, ms, us or ns.")]
+EpOpt = Annotated[str | None, typer.Option("--ep", help="The EP of every file or trial.")]
+EpColumnOpt = Annotated[str | None, typer.Option("--ep-column", help="Column that names the EP of every row.")]
+ObjectOpt = Annotated[str | None, typer.Option("--object", help="The object of every file.")]
+PatternOpt = Annotated[
+    str | None, typer.Option("--pattern", help="Regex on file names with groups (?P<trial>), (?P<object>), (?P<ep>).")
+]
+IgnoreOpt = Annotated[list[str] | None, typer.Option("--ignore", help="A column (or array, topic) not to import.")]
+
+
+def _modalities(values: list[str] | None) -> dict[str, list[str]] | None:
+    if not values:
+        return None
+    out: dict[str, list[str]] = {}
+    for v in values:
+        name, sep, cols = v.partition("=")
+        if not sep or not name.strip() or not cols.strip():
+            fail(f"--modality expects NAME=COL1,COL2,..., got {v!r}")
+        out[name.strip()] = [c.strip() for c in cols.split(",") if c.strip()]
+    return out
+
+
+def _check_out(out: Path, overwrite: bool) -> None:
+    if out.suffix.lower() not in (".h5", ".hdf5"):
+        fail(f"{out}: a hapticlearn file must end in .h5 or .hdf5")
+    if out.exists() and not overwrite:
+        fail(f"{out} exists; pass --overwrite to replace it")
+
+
+def _run(
+    func: Any, source: Path, out: Path, report_path: Path | None, overwrite: bool, on_error: str, **kw: Any
+) -> None:
+    """Import, save, write the report and print a summary; user errors end with exit code 1."""
+    from ..io import ImportValidationError
+
+    if on_error not in ("raise", "skip"):
+        fail(f"--on-error must be 'raise' or 'skip', got {on_error!r}")
+    _check_out(out, overwrite)
+    report_path = report_path or out.with_suffix(".skipped.csv")
+    if on_error == "skip" and report_path.exists() and not overwrite:
+        fail(f"{report_path} exists; pass --overwrite to replace it")
+    kw = {k: v for k, v in kw.items() if v is not None}
+    try:
+        with console.status(f"importing {source}"):
+            trials, report = func(source, on_error=on_error, **kw)
+    except ImportValidationError as err:
+        fail(str(err))
+    if on_error == "skip":
+        report.to_csv(report_path, overwrite=overwrite)
+        if report.skipped:
+            console.print(
+                f"[yellow]skipped {len(report.skipped_trials)} trials ({len(report.skipped)} items)[/]; "
+                f"report: {report_path}"
+            )
+        else:
+            console.print(f"nothing skipped; report: {report_path}")
+    if not len(trials):
+        fail(f"no trials imported from {source}; {out} not written")
+    try:
+        trials.save(out, overwrite=overwrite)
+    except FileExistsError as err:
+        fail(str(err))
+    console.print(f"wrote {out}: {len(trials)} trials of {trials.n_objects} objects, EPs {', '.join(trials.eps)}")
+
+
+def register(app: typer.Typer) -> None:
+    import_cli = typer.Typer(
+        name="import", help="Import your own recordings into the hapticlearn file format.", no_args_is_help=True
+    )
+    app.add_typer(import_cli)
+
+    @import_cli.command("csv")
+    def csv_cli(
+        folder: Annotated[Path, typer.Argument(help="Folder of CSV files, one per trial (or per EP).")],
+        out: OutOpt,
+        mapping: MappingOpt = None,
+        labels: LabelsOpt = None,
+        modality: ModalityOpt = None,
+        sfreq: SfreqOpt = None,
+        time: TimeOpt = None,
+        time_unit: TimeUnitOpt = None,
+        ep: EpOpt = None,
+        ep_column: EpColumnOpt = None,
+        object_: ObjectOpt = None,
+        object_column: Annotated[str | None, typer.Option("--object-column", help="Column naming the object.")] = None,
+        pattern: PatternOpt = None,
+        files: Annotated[str | None, typer.Option("--files", help="Glob of the files (default *.csv).")] = None,
+        ignore: IgnoreOpt = None,
+        on_error: OnErrorOpt = "raise",
+        report: ReportOpt = None,
+        overwrite: OverwriteOpt = False,
+    ) -> None:
+        """Import a folder of CSV recordings (see docs/importing.md)."""
+        from ..io import import_csv
+
+        _run(
+            import_csv,
+            folder,
+            out,
+            report,
+            overwrite,
+            on_error,
+            mapping=mapping,
+            labels=labels,
+            modalities=_modalities(modality),
+            sfreq=sfreq,
+            time=time,
+            time_unit=time_unit,
+            ep=ep,
+            ep_column=ep_column,
+            object=object_,
+            object_column=object_column,
+            pattern=pattern,
+            files=files,
+            ignore=ignore or None,
+        )
+
+    @import_cli.command("npz")
+    def npz_cli(
+        metadata: Annotated[Path, typer.Argument(help="Metadata CSV: one row per trial (or EP) naming its .npz.")],
+        out: OutOpt,
+        mapping: MappingOpt = None,
+        labels: LabelsOpt = None,
+        sfreq: SfreqOpt = None,
+        ep: EpOpt = None,
+        index_column: Annotated[
+            str | None, typer.Option("--index-column", help="Column indexing arrays stacked over trials.")
+        ] = None,
+        ignore: IgnoreOpt = None,
+        on_error: OnErrorOpt = "raise",
+        report: ReportOpt = None,
+        overwrite: OverwriteOpt = False,
+    ) -> None:
+        """Import NumPy .npz archives listed in a metadata CSV (modalities come from the mapping)."""
+        from ..io import import_npz
+
+        _run(
+            import_npz,
+            metadata,
+            out,
+            report,
+            overwrite,
+            on_error,
+            mapping=mapping,
+            labels=labels,
+            sfreq=sfreq,
+            ep=ep,
+            index_column=index_column,
+            ignore=ignore or None,
+        )
+
+    @import_cli.command("table")
+    def table_cli(
+        path: Annotated[Path, typer.Argument(help="Long-format table (.csv or .parquet): one row per sample.")],
+        out: OutOpt,
+        mapping: MappingOpt = None,
+        labels: LabelsOpt = None,
+        modality: ModalityOpt = None,
+        sfreq: SfreqOpt = None,
+        time: TimeOpt = None,
+        time_unit: TimeUnitOpt = None,
+        trial_column: Annotated[str | None, typer.Option("--trial-column", help="Default 'trial'.")] = None,
+        ep_column: Annotated[str | None, typer.Option("--ep-column", help="Default 'ep'.")] = None,
+        object_column: Annotated[str | None, typer.Option("--object-column", help="Default 'object'.")] = None,
+        modality_column: Annotated[
+            str | None, typer.Option("--modality-column", help="Column naming each row's modality.")
+        ] = None,
+        ignore: IgnoreOpt = None,
+        on_error: OnErrorOpt = "raise",
+        report: ReportOpt = None,
+        overwrite: OverwriteOpt = False,
+    ) -> None:
+        """Import a long-format table with trial, EP, time and channel columns."""
+        from ..io import import_table
+
+        _run(
+            import_table,
+            path,
+            out,
+            report,
+            overwrite,
+            on_error,
+            mapping=mapping,
+            labels=labels,
+            modalities=_modalities(modality),
+            sfreq=sfreq,
+            time=time,
+            time_unit=time_unit,
+            trial_column=trial_column,
+            ep_column=ep_column,
+            object_column=object_column,
+            modality_column=modality_column,
+            ignore=ignore or None,
+        )
+
+    @import_cli.command("rosbag")
+    def rosbag_cli(
+        path: Annotated[Path, typer.Argument(help="A ROS 1 .bag, a ROS 2 bag folder, or a folder of bags.")],
+        out: OutOpt,
+        mapping: Annotated[Path, typer.Option("--mapping", "-m", help="YAML/JSON mapping with 'topics'.")],
+        labels: LabelsOpt = None,
+        ep: EpOpt = None,
+        ep_topic: Annotated[str | None, typer.Option("--ep-topic", help="String topic naming the EPs.")] = None,
+        object_: ObjectOpt = None,
+        pattern: PatternOpt = None,
+        clock: Annotated[str | None, typer.Option("--clock", help="'header' (default) or 'bag'.")] = None,
+        ignore: IgnoreOpt = None,
+        on_error: OnErrorOpt = "raise",
+        report: ReportOpt = None,
+        overwrite: OverwriteOpt = False,
+    ) -> None:
+        """Import ROS bags, one trial per bag, topics mapped to modalities on a common clock."""
+        from ..io import import_rosbag
+
+        _run(
+            import_rosbag,
+            path,
+            out,
+            report,
+            overwrite,
+            on_error,
+            mapping=mapping,
+            labels=labels,
+            ep=ep,
+            ep_topic=ep_topic,
+            object=object_,
+            pattern=pattern,
+            clock=clock,
+            ignore=ignore or None,
+        )

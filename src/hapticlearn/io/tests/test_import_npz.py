@@ -1,0 +1,157 @@
+"""NPZ import: per-trial and stacked archives, timestamps, every validation error, skipping."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hapticlearn import read_trialset
+from hapticlearn.io import ImportValidationError, import_npz
+
+MODALITIES = {
+    "biotac0": {"key": "pdc", "sfreq": 100, "ch_names": ["pdc", "tac"]},
+    "biotac0_pac": {"key": "pac", "sfreq": 2200},
+}
+
+
+def make_archives(folder: Path, *, seed: int = 0) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    stored = {}
+    rows = []
+    for k, (trial, obj) in enumerate([("t0", "cork"), ("t1", "cork"), ("t2", "steel")]):
+        for ep in ("squeeze", "hold"):
+            arrays = {"pdc": rng.normal(size=(2, 10)), "pac": rng.normal(size=220)}
+            np.savez(folder / f"{trial}_{ep}.npz", **arrays)
+            stored[(trial, ep)] = arrays
+            rows.append({"file": f"{trial}_{ep}.npz", "trial": trial, "object": obj, "ep": ep, "run": k})
+    pd.DataFrame(rows).to_csv(folder / "meta.csv", index=False)
+    pd.DataFrame({"object_id": ["cork", "steel"], "material": ["cork", "metal"]}).to_csv(
+        folder / "labels.csv", index=False
+    )
+    return stored
+
+
+def test_per_trial_archives_end_to_end(tmp_path):
+    stored = make_archives(tmp_path)
+    trials, report = import_npz(tmp_path / "meta.csv", modalities=MODALITIES, labels=tmp_path / "labels.csv")
+    assert report.n_files == 6 and report.skipped == []
+    assert list(trials.trial_ids) == ["t0", "t1", "t2"] and trials.eps == ["squeeze", "hold"]
+    for t in trials:
+        for ep in ("squeeze", "hold"):
+            np.testing.assert_array_equal(t.signal(ep, "biotac0").data, stored[(t.trial_id, ep)]["pdc"])
+            np.testing.assert_array_equal(t.signal(ep, "biotac0_pac").data[0], stored[(t.trial_id, ep)]["pac"])
+    assert trials[0].signal("hold", "biotac0").ch_names == ("pdc", "tac")
+    assert trials[0].signal("hold", "biotac0_pac").sfreq == 2200.0
+    assert trials.metadata["run"].tolist() == [0, 1, 2]
+    assert trials.labels("material")[0].tolist() == ["cork", "cork", "metal"]
+    assert read_trialset(trials.save(tmp_path / "out.h5")) == trials
+
+
+def test_stacked_archive_with_timestamps_and_samples_first(tmp_path):
+    rng = np.random.default_rng(1)
+    data = rng.normal(size=(4, 25, 3))  # (n_rows, n_samples, n_channels)
+    time = np.tile(np.arange(25) / 50.0, (4, 1))
+    np.savez(tmp_path / "all.npz", ft=data, ft_time=time, notes=np.zeros(1))
+    pd.DataFrame(
+        {"file": ["all.npz"] * 4, "idx": [0, 1, 2, 3], "trial": ["a", "b", "c", "d"], "object": list("xxyy")}
+    ).to_csv(tmp_path / "m.csv", index=False)
+    trials, report = import_npz(
+        tmp_path / "m.csv",
+        {"modalities": {"ft": {"time": "ft_time", "samples_first": True}}, "ep": "press", "ignore": ["notes"]},
+        index_column="idx",
+    )
+    assert report.n_files == 1 and len(trials) == 4
+    sig = trials[2].signal("press", "ft")
+    assert sig.sfreq == 50.0 and sig.ch_names == ("ch0", "ch1", "ch2")
+    np.testing.assert_array_equal(sig.data, data[2].T)
+
+
+def _meta(folder: Path, rows: list[dict]) -> Path:
+    path = folder / "meta.csv"
+    pd.DataFrame(rows).to_csv(path, index=False)
+    return path
+
+
+ROW = {"file": "x.npz", "trial": "t", "object": "o", "ep": "tap"}
+
+
+@pytest.mark.parametrize(
+    ("arrays", "row", "fld", "reason"),
+    [
+        ({"pac": np.zeros(5)}, None, "pdc", "missing channel"),
+        ({"pdc": np.zeros((2, 5)), "pac": np.zeros(5), "junk": np.zeros(2)}, None, "junk", "unknown column"),
+        ({"pdc": np.r_[np.zeros(4), np.nan, np.nan].reshape(2, 3), "pac": np.zeros(5)}, 1, "pdc[1]", "run of 2"),
+        ({"pdc": np.zeros((2, 0)), "pac": np.zeros(5)}, None, "pdc", "empty"),
+        ({"pdc": np.zeros((3, 5)), "pac": np.zeros(5)}, None, "pdc", "3 channels in the array but 2 ch_names"),
+        ({"pdc": np.array([["a", "b"], ["c", "d"]]), "pac": np.zeros(5)}, None, "pdc", "holds no numbers"),
+        ({"pdc": np.zeros((1, 2, 5)), "pac": np.zeros(5)}, None, "pdc", "expected 2-D"),
+    ],
+)
+def test_array_problems(tmp_path, arrays, row, fld, reason):
+    np.savez(tmp_path / "x.npz", **arrays)
+    with pytest.raises(ImportValidationError) as info:
+        import_npz(_meta(tmp_path, [ROW]), modalities=MODALITIES)
+    err = info.value
+    assert (Path(err.file).name, err.row, err.field) == ("x.npz", row, fld), err
+    assert reason in err.reason, err
+
+
+def test_timestamp_problems(tmp_path):
+    t = np.array([0.0, 0.01, 0.02, 0.015, 0.04])
+    np.savez(tmp_path / "x.npz", pdc=np.zeros((2, 5)), pdc_t=t)
+    mods = {"biotac0": {"key": "pdc", "time": "pdc_t"}}
+    with pytest.raises(ImportValidationError) as info:
+        import_npz(_meta(tmp_path, [ROW]), modalities=mods)
+    assert (info.value.row, info.value.field) == (3, "pdc_t") and "non-monotonic" in info.value.reason
+    np.savez(tmp_path / "x.npz", pdc=np.zeros((2, 5)), pdc_t=np.arange(4.0))
+    with pytest.raises(ImportValidationError, match="4 timestamps for 5 samples"):
+        import_npz(_meta(tmp_path, [ROW]), modalities=mods)
+
+
+def test_file_level_problems(tmp_path):
+    (tmp_path / "x.npz").write_bytes(b"not a zip at all")
+    with pytest.raises(ImportValidationError, match="not a readable .npz"):
+        import_npz(_meta(tmp_path, [ROW]), modalities=MODALITIES)
+    with open(tmp_path / "x.npz", "wb") as f:
+        np.save(f, np.zeros(3))
+    with pytest.raises(ImportValidationError, match="not an .npz archive"):
+        import_npz(_meta(tmp_path, [ROW]), modalities=MODALITIES)
+    np.savez(tmp_path / "x.npz", pdc=np.array([{"a": 1}], dtype=object), pac=np.zeros(3))
+    with pytest.raises(ImportValidationError, match="cannot read this array"):
+        import_npz(_meta(tmp_path, [ROW]), modalities=MODALITIES)
+    with pytest.raises(ImportValidationError) as info:
+        import_npz(_meta(tmp_path, [{**ROW, "file": "missing.npz"}]), modalities=MODALITIES)
+    assert (Path(info.value.file).name, info.value.row, info.value.field) == ("meta.csv", 2, "file")
+    np.savez(tmp_path / "x.npz", pdc=np.zeros((1, 2, 5)), pac=np.zeros((1, 5)))
+    with pytest.raises(ImportValidationError, match="index 3 out of range"):
+        import_npz(_meta(tmp_path, [{**ROW, "i": 3}]), modalities=MODALITIES, index_column="i")
+    (tmp_path / "empty.csv").write_text("file,trial,object,ep\n")
+    with pytest.raises(ImportValidationError, match="empty metadata"):
+        import_npz(tmp_path / "empty.csv", modalities=MODALITIES)
+    with pytest.raises(ImportValidationError, match="no sampling rate"):
+        import_npz(tmp_path / "empty.csv", modalities={"a": "pdc"})
+
+
+def test_trials_that_disagree_or_repeat_an_ep(tmp_path):
+    np.savez(tmp_path / "x.npz", pdc=np.zeros((2, 5)), pac=np.zeros(5))
+    with pytest.raises(ImportValidationError, match="has EP 'tap' twice"):
+        import_npz(_meta(tmp_path, [ROW, ROW]), modalities=MODALITIES)
+    with pytest.raises(ImportValidationError, match="is of object 'o'"):
+        import_npz(_meta(tmp_path, [ROW, {**ROW, "object": "p", "ep": "hold"}]), modalities=MODALITIES)
+
+
+def test_skip_keeps_good_trials_and_reports(tmp_path):
+    make_archives(tmp_path)
+    np.savez(tmp_path / "t1_hold.npz", pdc=np.full((2, 10), np.inf), pac=np.zeros(220))
+    trials, report = import_npz(
+        tmp_path / "meta.csv", modalities=MODALITIES, labels=tmp_path / "labels.csv", on_error="skip"
+    )
+    assert list(trials.trial_ids) == ["t0", "t2"]
+    frame = report.to_frame()
+    assert frame["trial_id"].tolist() == ["t1", "t1"]
+    assert Path(frame["file"][0]).name == "t1_hold.npz" and frame["field"][0] == "pdc[0]"
+    assert frame["row"].tolist() == [0, 4]  # sample 0 of the archive; line 4 of meta.csv
+    assert "skipped with trial 't1'" in frame["reason"][1]
