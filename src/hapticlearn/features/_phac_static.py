@@ -1,0 +1,340 @@
+"""The PHAC-1 "static" features (Chu et al. 2013, paper 004): 47 numbers per EP, as a transformer."""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.utils._param_validation import StrOptions
+from sklearn.utils.validation import check_is_fitted
+
+from .._trial import Signal, Trial
+from .._trialset import TrialSet
+from . import _phac_math as pm
+
+__all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features"]
+
+#: The 47 stored Penn column names, in stored order (``phac2-penn-bolt-features/_derived/feature_columns.csv``).
+PENN_STATIC_NAMES: tuple[str, ...] = (
+    *(f"{f}_f{k}" for f in ("pdc_rise_count", "pdc_area", "pdc_max") for k in (0, 1)),
+    *(f"{f}_f{k}" for f in ("pac_energy", "pac_sc", "pac_sv", "pac_ss", "pac_sk") for k in (0, 1)),
+    "tac_area_f0",
+    "tac_area_f1",
+    "tdc_exp_fit_f0",
+    "tdc_exp_fit_f1",
+    "gripper_min",
+    "gripper_mean",
+    "transform_distance",
+    # interleaved halves [PC1, PC2] and [PC3, PC4] (spec §4.7)
+    *(f"elec_pc{pc + (2 if half else 0)}_c{j}" for pc in (1, 2) for j in range(6) for half in (0, 1)),
+)
+
+_APERTURE = ("aperture", "JPos", "joint_position", "position", "pos")
+_HEIGHT = ("z", "height", "tool_z")
+_PAC_STATS = ("energy", "centroid", "variance", "skewness", "kurtosis")
+
+
+def _unrolled_pac(sig: Signal, n_frames: int) -> tuple[np.ndarray, int]:
+    """PAC as one chronological series and the number of sub-samples per frame."""
+    data = sig.data
+    if data.shape[0] == 1:
+        x = data[0]
+        if x.size % n_frames:
+            raise ValueError(f"{x.size} PAC samples are not a whole number of sub-samples per {n_frames} frames")
+        return x, x.size // n_frames
+    if data.shape[1] != n_frames:
+        raise ValueError(f"packed PAC has {data.shape[1]} frames, the DC signal {n_frames}")
+    return data.T.reshape(-1), data.shape[0]  # (slots, frames): frame by frame, slots in acquisition order
+
+
+def penn_static_features(
+    fingers: Sequence[dict[str, np.ndarray]],
+    *,
+    sfreq: float = 100.0,
+    aperture: np.ndarray | None = None,
+    height: np.ndarray | None = None,
+    baselines: Sequence[dict[str, np.ndarray] | None] | None = None,
+    mode: str = "penn",
+    blind_baseline: str = "ep_mean",
+) -> np.ndarray:
+    """The static feature vector of one EP from plain arrays, in the stored Penn order.
+
+    Parameters
+    ----------
+    fingers : sequence of dict
+        One dict per finger with ``pdc``, ``tac``, ``tdc`` (n,), ``electrodes`` (n, 19) and ``pac``
+        (n, slots): 100 Hz frames, PAC as the sub-samples of each frame.
+    sfreq : float
+        Frame rate (``modern`` mode reports per-second rates and second-based areas).
+    aperture, height : array (n,), optional
+        Gripper aperture (m) and tool-frame height (m); missing values give NaN columns.
+    baselines : sequence of dict or None, optional
+        Per finger, the baseline means: ``pdc``, ``tac``, ``tdc`` (scalars), ``electrodes`` (19,),
+        ``pac`` (slots,). ``None`` = *blind* mode: the EP's own means (PDC, TAC, PAC) and raw values
+        for TDC (spec §5.1).
+    mode : {"penn", "modern"}
+    blind_baseline : {"ep_mean", "zero"}
+        Without ``baselines``: subtract the EP's own means from PDC and TAC (the spec's blind mode) or
+        nothing (``"zero"``: absolute levels, which keep the trial-to-trial ordering of PDC max/area
+        and TAC area). PAC always uses the EP's per-slot means, TDC its raw values.
+
+    Returns
+    -------
+    ndarray of shape (10 * n_fingers + 3 + 24,)
+        Per finger blocks as in :data:`PENN_STATIC_NAMES` (fingers interleaved, f0 then f1).
+    """
+    n_f = len(fingers)
+    baselines = list(baselines) if baselines is not None else [None] * n_f
+    per = {k: [] for k in ("rise", "area", "max", "pac", "tac", "tdc")}
+    for finger, base in zip(fingers, baselines):
+        pdc, tac, tdc = (np.asarray(finger[c], dtype=float) for c in ("pdc", "tac", "tdc"))
+        pac = np.asarray(finger["pac"], dtype=float)
+        zero = blind_baseline == "zero"
+        b_pdc = base["pdc"] if base else (0.0 if zero else pdc.mean())
+        b_tac = base["tac"] if base else (0.0 if zero else tac.mean())
+        b_tdc = base["tdc"] if base else 0.0
+        b_pac = np.asarray(base["pac"]) if base else pac.mean(axis=0)
+        y_pdc, y_tac, y_tdc = pdc - b_pdc, tac - b_tac, tdc - b_tdc
+        pac_series = (pac - b_pac).reshape(-1)
+        dx = 1.0 if mode == "penn" else 1.0 / sfreq
+        per["rise"].append(pm.penn_rise(y_pdc) if mode == "penn" else pm.modern_rise(y_pdc, sfreq))
+        per["area"].append(pm.trapezoid_area(y_pdc, dx))
+        per["max"].append(float(np.max(y_pdc)))
+        per["pac"].append(pm.pac_spectrum_features(pac_series, sfreq=sfreq * pac.shape[1], mode=mode))
+        per["tac"].append(pm.trapezoid_area(y_tac, dx))
+        per["tdc"].append(
+            pm.penn_tdc_time_constant(y_tdc) if mode == "penn" else pm.modern_tdc_time_constant(y_tdc, sfreq)
+        )
+    electrodes = np.hstack([np.asarray(f["electrodes"], dtype=float) for f in fingers])
+    if baselines[0] is not None:
+        electrodes = electrodes - np.concatenate([np.asarray(b["electrodes"], dtype=float) for b in baselines])
+    if mode == "penn":
+        coef = pm.penn_electrode_polyfit(electrodes)
+    else:
+        coef = pm.modern_electrode_polyfit(electrodes)
+    half1, half2 = coef[:2].ravel(), coef[2:].ravel()
+    electrode_cols = np.column_stack([half1, half2]).ravel()
+    if aperture is not None and np.size(aperture):
+        grip = [float(np.min(aperture)), float(np.mean(aperture))]
+    else:
+        grip = [np.nan, np.nan]
+    travel = float(height[0] - np.min(height)) if height is not None and np.size(height) else np.nan
+    pac_cols = [per["pac"][k][s] for s in range(5) for k in range(n_f)]
+    return np.array(
+        [*per["rise"], *per["area"], *per["max"], *pac_cols, *per["tac"], *per["tdc"], *grip, travel, *electrode_cols]
+    )
+
+
+class PHACStaticFeatures(TransformerMixin, BaseEstimator):
+    """The 47 PHAC "static" features per EP (PDC, PAC spectrum, TAC, TDC, gripper, electrodes).
+
+    Follows Chu et al. 2013 (PHAC-1, paper 004) as specified, column by column, in
+    ``docs/penn-static-features.md``. Features are computed per trial (the electrode PCA is fitted on
+    each trial's own frames, as in the paper); ``fit`` only records the layout, so nothing can leak
+    between trials.
+
+    Parameters
+    ----------
+    mode : {"modern", "penn"}, default="modern"
+        ``"penn"`` reproduces the Penn-computed stored features: causal FIR with its transient,
+        filtfilt-smoothed two-sided spectrum, Penn's asymmetric edge padding, budget-limited
+        Nelder–Mead fits on raw frame indices, no PCA sign convention, frame-based units.
+        ``"modern"`` uses zero-phase filtering, least-squares fits (variable projection for the
+        exponential, linear least squares on normalised time for the quintic), a fixed PCA sign
+        (largest loading positive) and units of seconds.
+    eps : list of str, optional
+        EPs to describe (default: every EP all trials share, except ``baseline_ep``).
+    fingers : tuple of str, default=("biotac0", "biotac1")
+        BioTac modalities (channels ``PDC``, ``TDC``, ``TAC``, ``E1``–``E19``); PAC is read from
+        ``<finger>_pac`` (one channel at 22 × the frame rate, or 22 packed channels).
+    gripper : str or None, default="gripper"
+        Modality with the aperture channel (``aperture``/``JPos``…) and optionally the height ``z``.
+        ``None`` drops the three gripper columns.
+    baseline_ep : str or None, default=None
+        EP whose per-channel means are the baseline (Penn: ``MOVE_ARM_START_POSITION``). ``None`` is
+        the *blind* mode of the spec (§5.1): each EP's own means for PDC, TAC and PAC, raw TDC.
+    blind_baseline : {"ep_mean", "zero"}, default="ep_mean"
+        What blind mode subtracts from PDC and TAC: the EP's own mean (the spec's blind mode; PDC max
+        and the areas then describe the variation within the EP) or nothing (absolute levels, which
+        correlate with the Penn values across trials). PAC always uses the EP's per-slot means.
+
+    Attributes
+    ----------
+    eps_ : list of str
+    feature_names_out_ : ndarray of str
+        ``ep__modality__channel__stat`` names; :data:`PENN_STATIC_NAMES` gives the stored names.
+    penn_names_ : ndarray of str
+        The stored Penn name of every output column (``hold__pdc_rise_count_f0``…).
+
+    Examples
+    --------
+    >>> from hapticlearn.sim import make_demo_trials
+    >>> trials = make_demo_trials(n_objects=2, n_trials=1)
+    >>> fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None)
+    >>> fx.fit_transform(trials).shape
+    (2, 34)
+    """
+
+    _parameter_constraints: dict = {
+        "mode": [StrOptions({"modern", "penn"})],
+        "eps": [list, tuple, None],
+        "fingers": [list, tuple],
+        "gripper": [str, None],
+        "baseline_ep": [str, None],
+        "blind_baseline": [StrOptions({"ep_mean", "zero"})],
+    }
+
+    def __init__(
+        self,
+        *,
+        mode="modern",
+        eps=None,
+        fingers=("biotac0", "biotac1"),
+        gripper="gripper",
+        baseline_ep=None,
+        blind_baseline="ep_mean",
+    ):
+        self.mode = mode
+        self.eps = eps
+        self.fingers = fingers
+        self.gripper = gripper
+        self.baseline_ep = baseline_ep
+        self.blind_baseline = blind_baseline
+
+    def _column_layout(self) -> tuple[list[str], list[str]]:
+        fingers = list(self.fingers)
+        n_f = len(fingers)
+        names: list[str] = []
+        penn: list[str] = []
+        for stat, channel in (("rise", "PDC"), ("area", "PDC"), ("max", "PDC")):
+            names += [f"{f}__{channel}__{stat}" for f in fingers]
+            penn += [f"pdc_{'rise_count' if stat == 'rise' else stat}_f{k}" for k in range(n_f)]
+        for stat, short in zip(_PAC_STATS, ("energy", "sc", "sv", "ss", "sk")):
+            names += [f"{f}_pac__PAC__{stat}" for f in fingers]
+            penn += [f"pac_{short}_f{k}" for k in range(n_f)]
+        names += [f"{f}__TAC__area" for f in fingers] + [f"{f}__TDC__time_constant" for f in fingers]
+        penn += [f"tac_area_f{k}" for k in range(n_f)] + [f"tdc_exp_fit_f{k}" for k in range(n_f)]
+        if self.gripper is not None:
+            names += [f"{self.gripper}__aperture__min", f"{self.gripper}__aperture__mean", f"{self.gripper}__z__travel"]
+            penn += ["gripper_min", "gripper_mean", "transform_distance"]
+        elec = "biotac" if n_f > 1 else fingers[0]
+        for pc in (1, 2):
+            for j in range(6):
+                for half in (0, 1):
+                    names.append(f"{elec}__electrodes_pc{pc + 2 * half}__c{j}")
+                    penn.append(f"elec_pc{pc + 2 * half}_c{j}")
+        return names, penn
+
+    def fit(self, X, y=None):
+        """Record the EPs and column layout (no statistics are learned)."""
+        self._validate_params()
+        if not isinstance(X, TrialSet):
+            raise TypeError(f"PHACStaticFeatures needs a TrialSet (several modalities per EP), got {type(X).__name__}")
+        if not len(X):
+            raise ValueError("cannot fit on an empty TrialSet")
+        if not self.fingers:
+            raise ValueError("fingers must name at least one BioTac modality")
+        eps = list(self.eps) if self.eps is not None else [e for e in X._common([t.eps for t in X], "EP")]
+        self.eps_ = [e for e in eps if e != self.baseline_ep]
+        if not self.eps_:
+            raise ValueError("no EP to describe")
+        names, penn = self._column_layout()
+        self.feature_names_out_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in names], dtype=object)
+        self.penn_names_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in penn], dtype=object)
+        self.n_features_in_ = len(self.eps_)
+        self._warned_height = False
+        return self
+
+    def _finger_arrays(self, trial: Trial, ep: str, finger: str) -> tuple[dict, int]:
+        sig = trial.signal(ep, finger)
+        data = sig.data
+        try:
+            idx = {c: sig.ch_names.index(c) for c in ("PDC", "TAC", "TDC")}
+            elec = [sig.ch_names.index(f"E{i}") for i in range(1, 20)]
+        except ValueError:
+            raise ValueError(
+                f"trial {trial.trial_id!r}, EP {ep!r}, modality {finger!r}: need channels PDC, TAC, TDC, E1–E19, "
+                f"got {list(sig.ch_names)}"
+            ) from None
+        n = data.shape[1]
+        pac, slots = _unrolled_pac(trial.signal(ep, f"{finger}_pac"), n)
+        return {
+            "pdc": data[idx["PDC"]],
+            "tac": data[idx["TAC"]],
+            "tdc": data[idx["TDC"]],
+            "electrodes": data[elec].T,
+            "pac": pac.reshape(n, slots),
+        }, n
+
+    def _baseline(self, trial: Trial, finger: str) -> dict:
+        arrays, _ = self._finger_arrays(trial, self.baseline_ep, finger)
+        return {
+            "pdc": arrays["pdc"].mean(),
+            "tac": arrays["tac"].mean(),
+            "tdc": arrays["tdc"].mean(),
+            "electrodes": arrays["electrodes"].mean(axis=0),
+            "pac": arrays["pac"].mean(axis=0),
+        }
+
+    def _gripper_arrays(self, trial: Trial, ep: str) -> tuple[np.ndarray, np.ndarray | None]:
+        sig = trial.signal(ep, self.gripper)
+        ap = next((c for c in _APERTURE if c in sig.ch_names), None)
+        if ap is None:
+            raise ValueError(
+                f"trial {trial.trial_id!r}, EP {ep!r}: no aperture channel ({'/'.join(_APERTURE)}) in "
+                f"{self.gripper!r}, which has {list(sig.ch_names)}"
+            )
+        height = None
+        for mod in (self.gripper, "kinematics"):
+            if mod in trial.signals[ep]:
+                s = trial.signals[ep][mod]
+                hc = next((c for c in _HEIGHT if c in s.ch_names), None)
+                if hc is not None:
+                    height = s.data[s.ch_names.index(hc)]
+                    break
+        if height is None and not self._warned_height:
+            warnings.warn(
+                f"no tool-frame height (z) in EP {ep!r}: the travel column is NaN", RuntimeWarning, stacklevel=3
+            )
+            self._warned_height = True
+        return sig.data[sig.ch_names.index(ap)], height
+
+    def transform(self, X) -> np.ndarray:
+        """Features of every trial, ``(n_trials, n_eps * n_columns)``."""
+        check_is_fitted(self, "feature_names_out_")
+        if not isinstance(X, TrialSet):
+            raise TypeError(f"PHACStaticFeatures needs a TrialSet, got {type(X).__name__}")
+        out = np.empty((len(X), self.feature_names_out_.size))
+        for i, trial in enumerate(X):
+            row = []
+            for ep in self.eps_:
+                fingers, sfreq = [], None
+                for f in self.fingers:
+                    arrays, _ = self._finger_arrays(trial, ep, f)
+                    fingers.append(arrays)
+                    sfreq = trial.signal(ep, f).sfreq
+                baselines = [self._baseline(trial, f) for f in self.fingers] if self.baseline_ep else None
+                aperture = height = None
+                if self.gripper is not None:
+                    aperture, height = self._gripper_arrays(trial, ep)
+                values = penn_static_features(
+                    fingers,
+                    sfreq=sfreq,
+                    aperture=aperture,
+                    height=height,
+                    baselines=baselines,
+                    mode=self.mode,
+                    blind_baseline=self.blind_baseline,
+                )
+                if self.gripper is None:
+                    n_f = len(self.fingers)
+                    values = np.delete(values, np.arange(10 * n_f, 10 * n_f + 3))
+                row.append(values)
+            out[i] = np.concatenate(row)
+        return out
+
+    def get_feature_names_out(self, input_features=None) -> np.ndarray:
+        check_is_fitted(self, "feature_names_out_")
+        return self.feature_names_out_.copy()
