@@ -15,19 +15,21 @@ from sklearn.preprocessing import StandardScaler
 
 from .evaluation import object_train_test_split
 from .features import ChannelStatistics
-from .sim import make_demo_trials
+from .sim import simulate
 from .utils import logger, sys_info
 
 __all__ = ["run_demo"]
 
 
 def run_demo(
-    out_dir: str | Path, *, seed: int = 0, n_objects: int = 20, n_trials: int = 6, overwrite: bool = False
+    out_dir: str | Path, *, seed: int = 0, n_objects: int = 32, n_trials: int = 4, overwrite: bool = False
 ) -> dict[str, Any]:
     """Run the demo and write ``report.json`` and ``confusion_matrix.png`` into ``out_dir``.
 
-    Material is predicted for objects the model never touched (25 % of objects held out, every
-    material present in test). Returns the report.
+    The corpus is a small PHAC-2-like simulation (:func:`hapticlearn.sim.simulate`, preset ``"phac"``:
+    PR2 with two BioTacs, five EPs). The material family is predicted for objects the model never
+    touched (25 % of objects held out; every family with at least two objects is present in test).
+    Returns the report.
     """
     start = time.perf_counter()
     out = Path(out_dir)
@@ -35,7 +37,7 @@ def run_demo(
     if report_path.exists() and not overwrite:
         raise FileExistsError(f"{report_path} exists; pass overwrite=True to replace it")
     out.mkdir(parents=True, exist_ok=True)
-    trials = make_demo_trials(n_objects=n_objects, n_trials=n_trials, random_state=seed)
+    trials = simulate("phac", n_objects=n_objects, n_trials=n_trials, random_state=seed, verbose=False)
     y, classes = trials.labels("material")
     train, test = object_train_test_split(trials.groups, test_size=0.25, stratify=y, random_state=seed)
     logger.info("demo: %d train trials, %d test trials", len(train), len(test))
@@ -47,6 +49,7 @@ def run_demo(
     report = {
         "task": "material",
         "split": "object-held-out (25 % of objects, stratified by material)",
+        "data": "hapticlearn.sim.simulate('phac'): simulated PR2 + BioTac corpus",
         "n_train_objects": int(len(np.unique(trials.groups[train]))),
         "n_test_objects": int(len(np.unique(trials.groups[test]))),
         "n_train_trials": int(len(train)),

@@ -111,10 +111,12 @@ register_sensor(
 register_sensor(
     SensorSpec(
         "numatac",
-        "SynTouch NumaTac: static and dynamic pressure.",
+        "SynTouch NumaTac: static and dynamic fluid pressure of a foam-filled pad.",
         {
-            "dc": StreamSpec(("PDC",), ("counts",), 100.0, "static pressure"),
-            "pac": StreamSpec(("PAC",), ("counts",), 100.0, "dynamic pressure"),
+            "dc": StreamSpec(
+                ("PDC",), ("counts",), 100.0, "static pressure; P = (PDC - 238) * 12.94 Pa/bit (paper 000)"
+            ),
+            "pac": StreamSpec(("PAC",), ("counts",), 2200.0, "dynamic pressure (vibration), 2200 Hz as in VHAC"),
         },
         reference="000 (VHAC, Kinova arm)",
     )
@@ -128,7 +130,7 @@ register_sensor(
                 ("finger_pos", "thumb_pos", "finger_current", "thumb_current", "force_x", "force_y", "force_z"),
                 ("deg", "deg", "mA", "mA", "N", "N", "N"),
                 1.0,
-                "one sample per squeeze step (52 steps)",
+                "one sample per squeeze step (52 steps); index-finger and thumb motors, OptoForce dome in the thumb",
             ),
         },
         reference="003 (Kerzel et al.)",
@@ -166,5 +168,20 @@ register_sensor(
         "Robot kinematics: gripper aperture and vertical position of the tool frame.",
         {"main": StreamSpec(("aperture", "z"), ("m", "m"), 100.0, "gripper aperture, vertical position")},
         reference="004 (PHAC-1)",
+    )
+)
+register_sensor(
+    SensorSpec(
+        "pr2_gripper",
+        "PR2 parallel gripper joint: position (aperture), velocity and effort, one value per BioTac frame.",
+        {
+            "main": StreamSpec(
+                ("position", "velocity", "effort"),
+                ("m", "m/s", ""),
+                100.0,
+                "gripper_aperture/joint_{position,velocity,effort}; the effort unit is not documented",
+            )
+        },
+        reference="004 (PHAC-1/PHAC-2)",
     )
 )

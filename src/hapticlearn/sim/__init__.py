@@ -1,5 +1,28 @@
-"""Synthetic haptic corpora: seeded generators that return the real container."""
+"""Synthetic haptic corpora: seeded generators that return the real container.
+
+:func:`simulate` builds whole corpora shaped like the papers' datasets (``"phac"``, ``"vhac"``,
+``"nico"``, ``"vt"``) from a catalogue of objects with physical parameters (:func:`make_objects`)
+and models of the sensors and the controllers that explored them; ``docs/simulation.md`` describes
+each model and its limits. :func:`make_demo_trials` is the minimal generator kept for doctests.
+"""
 
 from ._demo import make_demo_trials
+from ._labels import PHAC2_ADJECTIVES, VHAC_MATERIALS, rate_adjectives
+from ._objects import COLOURS, DIFFICULTIES, FAMILIES, SHAPES, grade_properties, make_objects
+from ._simulate import PRESETS, SIZES, simulate
 
-__all__ = ["make_demo_trials"]
+__all__ = [
+    "simulate",
+    "make_objects",
+    "rate_adjectives",
+    "grade_properties",
+    "make_demo_trials",
+    "PRESETS",
+    "SIZES",
+    "FAMILIES",
+    "SHAPES",
+    "COLOURS",
+    "DIFFICULTIES",
+    "PHAC2_ADJECTIVES",
+    "VHAC_MATERIALS",
+]

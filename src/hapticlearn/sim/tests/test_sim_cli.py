@@ -1,0 +1,33 @@
+"""``hapticlearn simulate`` through typer's CliRunner."""
+
+from __future__ import annotations
+
+from typer.testing import CliRunner
+
+from hapticlearn import read_trialset
+from hapticlearn.cli import app
+from hapticlearn.sim import simulate
+
+runner = CliRunner()
+
+
+def test_simulate_writes_the_standard_file(tmp_path):
+    out = tmp_path / "nico.h5"
+    args = ["simulate", "--preset", "nico", "--objects", "4", "--trials", "3", "--seed", "5", "--out", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "12 trials of 4 objects" in result.output
+    back = read_trialset(out)
+    assert back == simulate("nico", n_objects=4, n_trials=3, random_state=5)
+    again = runner.invoke(app, args)  # refuses to overwrite ...
+    assert again.exit_code == 1 and "exists" in again.output
+    assert runner.invoke(app, args + ["--overwrite"]).exit_code == 0  # ... unless told to
+
+
+def test_simulate_reports_bad_options(tmp_path):
+    result = runner.invoke(app, ["simulate", "--preset", "bogus", "--out", str(tmp_path / "x.h5")])
+    assert result.exit_code == 1 and "preset" in result.output
+    result = runner.invoke(app, ["simulate", "--preset", "nico"])
+    assert result.exit_code == 1 and "--out" in result.output
+    result = runner.invoke(app, ["simulate", "--preset", "vt", "--size", "tiny", "--out", str(tmp_path / "x.txt")])
+    assert result.exit_code == 1 and ".h5" in result.output
