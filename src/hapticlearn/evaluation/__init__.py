@@ -1,5 +1,62 @@
-"""Honest evaluation: object-aware splits, a guard against objects straddling train and test, metrics."""
+"""Honest evaluation: object-aware splits, a guard against objects straddling train and test, metrics, the runner."""
 
-from ._splits import ObjectOverlapError, check_object_disjoint, object_train_test_split
+from ._metrics import (
+    accuracy,
+    bootstrap_ci,
+    confusion,
+    exact_match_accuracy,
+    f1_summary,
+    hamming_loss,
+    per_label_auc,
+    per_label_scores,
+    score_multilabel,
+    score_single,
+)
+from ._runner import PROTOCOLS, load_config, run_evaluation, validate_config
+from ._splits import (
+    AdjectiveStratifiedObjectSplit,
+    CategoryCoveringObjectSplit,
+    LeaveOneObjectOut,
+    ObjectGroupKFold,
+    ObjectOverlapError,
+    ObjectStratifiedGroupKFold,
+    PredefinedObjectSplit,
+    RepeatedObjectShuffleSplit,
+    TrainValTestObjectSplit,
+    WithinObjectTrialSplit,
+    check_object_disjoint,
+    check_split,
+    object_train_test_split,
+    split_manifest,
+)
 
-__all__ = ["ObjectOverlapError", "check_object_disjoint", "object_train_test_split"]
+__all__ = [
+    "PROTOCOLS",
+    "load_config",
+    "run_evaluation",
+    "validate_config",
+    "AdjectiveStratifiedObjectSplit",
+    "CategoryCoveringObjectSplit",
+    "LeaveOneObjectOut",
+    "ObjectGroupKFold",
+    "ObjectOverlapError",
+    "ObjectStratifiedGroupKFold",
+    "PredefinedObjectSplit",
+    "RepeatedObjectShuffleSplit",
+    "TrainValTestObjectSplit",
+    "WithinObjectTrialSplit",
+    "accuracy",
+    "bootstrap_ci",
+    "check_object_disjoint",
+    "check_split",
+    "confusion",
+    "exact_match_accuracy",
+    "f1_summary",
+    "hamming_loss",
+    "object_train_test_split",
+    "per_label_auc",
+    "per_label_scores",
+    "score_multilabel",
+    "score_single",
+    "split_manifest",
+]

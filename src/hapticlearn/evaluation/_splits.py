@@ -423,19 +423,25 @@ class PredefinedObjectSplit(_ObjectSplitter):
             yield train, test
 
 
-def split_manifest(splitter, X=None, y=None, groups=None) -> list[dict]:
-    """JSON-ready list of folds: train/test indices and object ids, and any straddling objects."""
+def split_manifest(splitter, X=None, y=None, groups=None, *, folds=None) -> list[dict]:
+    """JSON-ready list of folds: sizes, train/test object ids, and any straddling objects.
+
+    Pass ``folds`` (the ``(train, test)`` pairs already drawn) to describe exactly those instead of splitting again.
+    """
     groups = _groups_of(X, groups)
+    if folds is None:
+        folds = splitter.split(X, y, groups)
     out = []
-    for i, (train, test) in enumerate(splitter.split(X, y, groups)):
+    for i, (train, test) in enumerate(folds):
+        train_objects, test_objects = set(groups[train].tolist()), set(groups[test].tolist())
         out.append(
             {
                 "fold": i,
-                "train_objects": sorted(set(groups[train].tolist()), key=str),
-                "test_objects": sorted(set(groups[test].tolist()), key=str),
+                "train_objects": sorted(train_objects, key=str),
+                "test_objects": sorted(test_objects, key=str),
                 "n_train": len(train),
                 "n_test": len(test),
-                "straddling_objects": sorted(set(groups[train].tolist()) & set(groups[test].tolist()), key=str),
+                "straddling_objects": sorted(train_objects & test_objects, key=str),
             }
         )
     return out

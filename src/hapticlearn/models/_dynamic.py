@@ -1,0 +1,238 @@
+"""The dynamic learner of paper 004 (Chu et al.): discrete HMMs per channel group, their likelihoods into an SVM.
+
+Per (EP, sensor) channel group: PCA of the frames (keeping a share of the variance) → linear resampling of every
+trial to ``n_timepoints`` rows → k-means vector quantisation into ``n_symbols`` symbols → one
+``hmmlearn.hmm.CategoricalHMM`` trained on the positive training trials. The log-likelihood of a trial's symbol
+sequence under each group's HMM is a feature; a linear SVM with C chosen by object-aware CV classifies them.
+Every stage is fitted on the training trials only (the Penn team also fitted theirs on the test positives:
+``docs/evaluation.md``).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin
+from sklearn.cluster import KMeans
+from sklearn.decomposition import PCA
+from sklearn.exceptions import ConvergenceWarning, UndefinedMetricWarning
+from sklearn.model_selection import GridSearchCV
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+from sklearn.svm import LinearSVC
+from sklearn.utils.validation import check_is_fitted
+
+from ._static import _inner_cv
+
+__all__ = ["DynamicHMMClassifier", "HMMLikelihoods", "channel_groups_from_names"]
+
+
+def channel_groups_from_names(names: Sequence[str], *, depth: int = 2) -> dict[str, list[int]]:
+    """Group ``"ep/modality/channel"`` names by their first ``depth`` parts: ``{"squeeze/biotac0": [...]}``."""
+    out: dict[str, list[int]] = {}
+    for i, name in enumerate(names):
+        parts = str(name).split("/")
+        if len(parts) <= depth:
+            raise ValueError(f"channel name {name!r} has fewer than {depth + 1} '/'-separated parts")
+        out.setdefault("/".join(parts[:depth]), []).append(i)
+    return out
+
+
+def _resample_rows(x: np.ndarray, n: int) -> np.ndarray:
+    """Linearly resample ``x`` of shape (T, p) to (n, p)."""
+    if x.shape[0] == n:
+        return x
+    old = np.linspace(0.0, 1.0, x.shape[0])
+    new = np.linspace(0.0, 1.0, n)
+    return np.column_stack([np.interp(new, old, col) for col in x.T])
+
+
+class HMMLikelihoods(TransformerMixin, BaseEstimator):
+    """Log-likelihood of each channel group's symbol sequence under an HMM trained on positive training trials.
+
+    Parameters
+    ----------
+    channel_groups : mapping of str to list of int
+        Channel indices (axis 1 of the 3-D input) of every group, e.g. one per EP × sensor.
+    n_components : float or int, default=0.97
+        PCA components, or share of variance kept.
+    n_timepoints : int, default=20
+        Rows per trial after resampling (Penn: 20, 25 or 30).
+    n_symbols : int, default=10
+        k-means symbols (Penn: 5, 10 or 12).
+    n_states : int, default=12
+        Hidden states (Penn: 12, 15 or 18).
+    n_iter : int, default=100
+        EM iterations (tolerance 0.01, as Penn).
+    train_on : {"positive", "all"}, default="positive"
+        Trials an HMM learns from: Penn's positives of the adjective, or every training trial.
+    n_init : int, default=4
+        k-means restarts (Penn: 100).
+    random_state : int, optional
+    """
+
+    def __init__(
+        self,
+        channel_groups: Mapping[str, Sequence[int]],
+        *,
+        n_components: float | int = 0.97,
+        n_timepoints: int = 20,
+        n_symbols: int = 10,
+        n_states: int = 12,
+        n_iter: int = 100,
+        train_on: str = "positive",
+        n_init: int = 4,
+        random_state: int | None = None,
+    ):
+        self.channel_groups = channel_groups
+        self.n_components = n_components
+        self.n_timepoints = n_timepoints
+        self.n_symbols = n_symbols
+        self.n_states = n_states
+        self.n_iter = n_iter
+        self.train_on = train_on
+        self.n_init = n_init
+        self.random_state = random_state
+
+    @staticmethod
+    def _check_x(X) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 3:
+            raise ValueError(f"expected a 3-D array (n_trials, n_channels, n_timepoints), got shape {X.shape}")
+        if not np.isfinite(X).all():
+            raise ValueError("X contains NaN or inf")
+        return X
+
+    def _sequences(self, X: np.ndarray, g: int) -> np.ndarray:
+        cols = self.groups_[g][1]
+        pca, km = self.pcas_[g], self.kmeans_[g]
+        rows = np.stack([_resample_rows(pca.transform(x[cols].T), self.n_timepoints) for x in X])
+        return km.predict(rows.reshape(-1, rows.shape[-1])).reshape(len(X), self.n_timepoints)
+
+    def fit(self, X, y=None):
+        from hmmlearn.hmm import CategoricalHMM
+
+        X = self._check_x(X)
+        if self.train_on not in ("positive", "all"):
+            raise ValueError(f"train_on must be 'positive' or 'all', got {self.train_on!r}")
+        if self.train_on == "positive":
+            if y is None:
+                raise ValueError("train_on='positive' needs y (0/1 per trial)")
+            y = np.asarray(y)
+            train = X[y == 1]
+            if len(train) < 2:
+                raise ValueError(f"need at least 2 positive training trials to fit the HMMs, got {len(train)}")
+        else:
+            train = X
+        if not self.channel_groups:
+            raise ValueError("channel_groups is empty")
+        self.groups_ = [(str(k), list(v)) for k, v in self.channel_groups.items()]
+        for name, cols in self.groups_:
+            if not cols or max(cols) >= X.shape[1]:
+                raise ValueError(f"channel_groups[{name!r}] is out of range for {X.shape[1]} channels")
+        self.pcas_, self.kmeans_, self.hmms_ = [], [], []
+        for g, (_, cols) in enumerate(self.groups_):
+            frames = train[:, cols, :].transpose(0, 2, 1).reshape(-1, len(cols))
+            n_comp = self.n_components if len(cols) > 1 else 1
+            self.pcas_.append(PCA(n_components=n_comp, random_state=self.random_state).fit(frames))
+            rows = np.stack([_resample_rows(self.pcas_[g].transform(x[cols].T), self.n_timepoints) for x in train])
+            flat = rows.reshape(-1, rows.shape[-1])
+            k = min(self.n_symbols, len(np.unique(flat.round(12), axis=0)))
+            self.kmeans_.append(KMeans(k, n_init=self.n_init, random_state=self.random_state).fit(flat))
+            seqs = self._sequences(train, g)
+            hmm = CategoricalHMM(
+                n_components=self.n_states,
+                n_iter=self.n_iter,
+                tol=0.01,
+                n_features=self.n_symbols,
+                random_state=self.random_state,
+                implementation="scaling",
+            )
+            hmm.fit(seqs.reshape(-1, 1), lengths=[self.n_timepoints] * len(seqs))
+            self.hmms_.append(hmm)
+        self.n_features_out_ = len(self.groups_)
+        return self
+
+    def transform(self, X) -> np.ndarray:
+        check_is_fitted(self)
+        X = self._check_x(X)
+        out = np.empty((len(X), len(self.groups_)))
+        for g in range(len(self.groups_)):
+            for i, seq in enumerate(self._sequences(X, g)):
+                out[i, g] = self.hmms_[g].score(seq.reshape(-1, 1))
+        return out
+
+    def get_feature_names_out(self, input_features=None) -> np.ndarray:
+        check_is_fitted(self)
+        return np.asarray([f"hmm_loglik/{name}" for name, _ in self.groups_], dtype=object)
+
+
+class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
+    """Paper 004's dynamic learner for one adjective: :class:`HMMLikelihoods` → standardise → linear SVM (C by CV).
+
+    ``fit(X, y, groups)`` with X 3-D. The SVM's C is chosen by F1 on object-aware folds of the training trials.
+    """
+
+    def __init__(
+        self,
+        channel_groups: Mapping[str, Sequence[int]],
+        *,
+        n_timepoints: int = 20,
+        n_symbols: int = 10,
+        n_states: int = 12,
+        n_iter: int = 100,
+        C_grid: Sequence[float] = (0.01, 0.1, 1.0, 10.0),
+        cv: int = 3,
+        random_state: int | None = None,
+    ):
+        self.channel_groups = channel_groups
+        self.n_timepoints = n_timepoints
+        self.n_symbols = n_symbols
+        self.n_states = n_states
+        self.n_iter = n_iter
+        self.C_grid = C_grid
+        self.cv = cv
+        self.random_state = random_state
+
+    def fit(self, X, y, groups=None):
+        y = np.asarray(y).astype(int)
+        self.classes_ = np.unique(y)
+        if len(self.classes_) < 2:
+            raise ValueError("y has a single class; wrap in SafeBinaryClassifier for such labels")
+        self.hmm_ = HMMLikelihoods(
+            self.channel_groups,
+            n_timepoints=self.n_timepoints,
+            n_symbols=self.n_symbols,
+            n_states=self.n_states,
+            n_iter=self.n_iter,
+            random_state=self.random_state,
+        )
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            F = self.hmm_.fit(X, y).transform(X)
+        F = np.nan_to_num(F, nan=-1e6, neginf=-1e6)
+        cv, cv_groups = _inner_cv(y, groups, self.cv, self.random_state)
+        svm = make_pipeline(StandardScaler(), LinearSVC(class_weight="balanced", random_state=self.random_state))
+        search = GridSearchCV(svm, {"linearsvc__C": list(self.C_grid)}, scoring="f1", cv=cv)
+        with warnings.catch_warnings():
+            for w in (ConvergenceWarning, UndefinedMetricWarning, UserWarning):
+                warnings.simplefilter("ignore", w)
+            search.fit(F, y, groups=cv_groups)
+        self.best_C_ = float(search.best_params_["linearsvc__C"])
+        self.svm_ = search.best_estimator_
+        return self
+
+    def _features(self, X):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nan_to_num(self.hmm_.transform(X), nan=-1e6, neginf=-1e6)
+
+    def decision_function(self, X) -> np.ndarray:
+        check_is_fitted(self)
+        return self.svm_.decision_function(self._features(X))
+
+    def predict(self, X) -> np.ndarray:
+        check_is_fitted(self)
+        return self.svm_.predict(self._features(X))
