@@ -1,3 +1,25 @@
 """Fusion of modalities: meta-estimators that combine probabilistic classifiers or feature sets."""
 
 __all__: list[str] = []
+
+# Posterior fusion of Corradi et al. 2017 and deep fusion modules (issue 9).
+from ._deep import DeepFusionClassifier, make_fusion_module
+from ._posterior import (
+    ConcatenationNNFusion,
+    PosteriorProductFusion,
+    WeightedAverageFusion,
+    fractional_distance,
+    posterior_product,
+    weighted_average,
+)
+
+__all__ += [
+    "ConcatenationNNFusion",
+    "DeepFusionClassifier",
+    "PosteriorProductFusion",
+    "WeightedAverageFusion",
+    "fractional_distance",
+    "make_fusion_module",
+    "posterior_product",
+    "weighted_average",
+]
