@@ -59,28 +59,43 @@ def _check_out(out: Path, overwrite: bool) -> None:
 
 
 def _run(
-    func: Any, source: Path, out: Path, report_path: Path | None, overwrite: bool, on_error: str, **kw: Any
+    func: Any,
+    source: Path,
+    *,
+    out: Path,
+    report: Path | None,
+    overwrite: bool,
+    on_error: str,
+    modality: list[str] | None = None,
+    object_: str | None = None,
+    ignore: list[str] | None = None,
+    **options: Any,
 ) -> None:
-    """Import, save, write the report and print a summary; user errors end with exit code 1."""
+    """Import, save, write the report and print a summary; user errors end with exit code 1.
+
+    ``options`` are the command's other parameters, passed to ``func`` under the same names (those
+    not given are left to the mapping); ``--modality`` and ``--object`` become ``modalities``, ``object``.
+    """
     from ..io import ImportValidationError
 
+    options.update(modalities=_modalities(modality), object=object_, ignore=ignore or None)
     if on_error not in ("raise", "skip"):
         fail(f"--on-error must be 'raise' or 'skip', got {on_error!r}")
     _check_out(out, overwrite)
-    report_path = report_path or out.with_suffix(".skipped.csv")
+    report_path = report or out.with_suffix(".skipped.csv")
     if on_error == "skip" and report_path.exists() and not overwrite:
         fail(f"{report_path} exists; pass --overwrite to replace it")
-    kw = {k: v for k, v in kw.items() if v is not None}
+    kw = {k: v for k, v in options.items() if v is not None}
     try:
         with console.status(f"importing {source}"):
-            trials, report = func(source, on_error=on_error, **kw)
+            trials, skips = func(source, on_error=on_error, **kw)
     except ImportValidationError as err:
         fail(str(err))
     if on_error == "skip":
-        report.to_csv(report_path, overwrite=overwrite)
-        if report.skipped:
+        skips.to_csv(report_path, overwrite=overwrite)
+        if skips.skipped:
             console.print(
-                f"[yellow]skipped {len(report.skipped_trials)} trials ({len(report.skipped)} items)[/]; "
+                f"[yellow]skipped {len(skips.skipped_trials)} trials ({len(skips.skipped)} items)[/]; "
                 f"report: {report_path}"
             )
         else:
@@ -122,29 +137,10 @@ def register(app: typer.Typer) -> None:
         overwrite: OverwriteOpt = False,
     ) -> None:
         """Import a folder of CSV recordings (see docs/importing.md)."""
+        params = dict(locals())  # the command's parameters, by name
         from ..io import import_csv
 
-        _run(
-            import_csv,
-            folder,
-            out,
-            report,
-            overwrite,
-            on_error,
-            mapping=mapping,
-            labels=labels,
-            modalities=_modalities(modality),
-            sfreq=sfreq,
-            time=time,
-            time_unit=time_unit,
-            ep=ep,
-            ep_column=ep_column,
-            object=object_,
-            object_column=object_column,
-            pattern=pattern,
-            files=files,
-            ignore=ignore or None,
-        )
+        _run(import_csv, params.pop("folder"), **params)
 
     @import_cli.command("npz")
     def npz_cli(
@@ -163,22 +159,10 @@ def register(app: typer.Typer) -> None:
         overwrite: OverwriteOpt = False,
     ) -> None:
         """Import NumPy .npz archives listed in a metadata CSV (modalities come from the mapping)."""
+        params = dict(locals())  # the command's parameters, by name
         from ..io import import_npz
 
-        _run(
-            import_npz,
-            metadata,
-            out,
-            report,
-            overwrite,
-            on_error,
-            mapping=mapping,
-            labels=labels,
-            sfreq=sfreq,
-            ep=ep,
-            index_column=index_column,
-            ignore=ignore or None,
-        )
+        _run(import_npz, params.pop("metadata"), **params)
 
     @import_cli.command("table")
     def table_cli(
@@ -202,27 +186,10 @@ def register(app: typer.Typer) -> None:
         overwrite: OverwriteOpt = False,
     ) -> None:
         """Import a long-format table with trial, EP, time and channel columns."""
+        params = dict(locals())  # the command's parameters, by name
         from ..io import import_table
 
-        _run(
-            import_table,
-            path,
-            out,
-            report,
-            overwrite,
-            on_error,
-            mapping=mapping,
-            labels=labels,
-            modalities=_modalities(modality),
-            sfreq=sfreq,
-            time=time,
-            time_unit=time_unit,
-            trial_column=trial_column,
-            ep_column=ep_column,
-            object_column=object_column,
-            modality_column=modality_column,
-            ignore=ignore or None,
-        )
+        _run(import_table, params.pop("path"), **params)
 
     @import_cli.command("rosbag")
     def rosbag_cli(
@@ -241,21 +208,7 @@ def register(app: typer.Typer) -> None:
         overwrite: OverwriteOpt = False,
     ) -> None:
         """Import ROS bags, one trial per bag, topics mapped to modalities on a common clock."""
+        params = dict(locals())  # the command's parameters, by name
         from ..io import import_rosbag
 
-        _run(
-            import_rosbag,
-            path,
-            out,
-            report,
-            overwrite,
-            on_error,
-            mapping=mapping,
-            labels=labels,
-            ep=ep,
-            ep_topic=ep_topic,
-            object=object_,
-            pattern=pattern,
-            clock=clock,
-            ignore=ignore or None,
-        )
+        _run(import_rosbag, params.pop("path"), **params)

@@ -209,6 +209,48 @@ def merge_options(mapping: dict[str, Any], where: str, allowed: Iterable[str], *
     return merged
 
 
+def read_options(
+    mapping: str | Path | Mapping[str, Any] | None, allowed: Iterable[str], **options: Any
+) -> tuple[dict[str, Any], str]:
+    """Load ``mapping`` and let the keyword options override it; returns it with the name used in errors."""
+    raw, where = load_mapping(mapping)
+    for key in ("ignore", "meta_columns"):
+        if options.get(key) is not None:
+            options[key] = list(options[key])
+    return merge_options(raw, where, allowed, **options), where
+
+
+def default_ep_column(cfg: dict[str, Any], where: str) -> None:
+    """Without ``ep_column`` the EP column is ``ep`` unless a constant ``ep`` is given; one of them is needed."""
+    if "ep_column" not in cfg:
+        cfg["ep_column"] = None if cfg.get("ep") else "ep"
+    if cfg["ep_column"] is None and not cfg.get("ep"):
+        raise ImportValidationError(where, None, "ep", "give ep_column or a constant ep")
+
+
+def check_options(cfg: dict[str, Any], where: str, specs: Sequence[ModalitySpec] | None = None) -> tuple[float, float]:
+    """Check the options the importers share and return ``(time scale, rtol)``.
+
+    ``ignore`` and ``meta_columns`` become lists of names; with ``specs``, every modality needs a
+    rate (``sfreq``, its own time column, or the shared ``time``).
+    """
+    for key in ("meta_columns", "ignore"):
+        if cfg.get(key) is not None:
+            cfg[key] = _str_list(cfg[key], where, key)
+    if specs is not None and cfg.get("time") is None and any(s.sfreq is None and s.time is None for s in specs):
+        missing = next(s.name for s in specs if s.sfreq is None and s.time is None)
+        raise ImportValidationError(
+            where, None, f"modalities.{missing}", "no sampling rate: give sfreq or a time column"
+        )
+    unit = cfg.get("time_unit", "s")
+    if unit not in TIME_UNITS:
+        raise ImportValidationError(where, None, "time_unit", f"must be one of {sorted(TIME_UNITS)}, got {unit!r}")
+    rtol = cfg.get("rtol", 0.05)
+    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 <= rtol < 1:
+        raise ImportValidationError(where, None, "rtol", f"must be a number in [0, 1), got {rtol!r}")
+    return TIME_UNITS[unit], float(rtol)
+
+
 @dataclass
 class ModalitySpec:
     """Which columns (or arrays, or message fields) make one modality, and at which rate."""
@@ -661,6 +703,31 @@ def run_piece(
         return []
 
 
+def import_trials(
+    jobs: Iterable[tuple[str, str, str, Callable[[], list[Piece]]]],
+    collector: Collector,
+    label_spec: LabelSpec | None,
+    *,
+    source: str,
+    importer: str,
+    keep_source: bool = True,
+) -> tuple[TrialSet, ImportReport]:
+    """Run every job ``(file, trial id, object id, read)``, merge the pieces into trials, join the labels.
+
+    Without ``keep_source`` the trials get no ``source`` metadata (for importers of one table).
+    """
+    pieces: list[Piece] = []
+    failed: dict[str, str] = {}
+    for file, trial_id, object_id, read in jobs:
+        pieces.extend(run_piece(collector, failed, file, read, trial_id, object_id))
+    trials = assemble(pieces, failed, collector)
+    if not keep_source:
+        for t in trials:
+            t.meta.pop("source", None)
+    provenance = {"source": source, "importer": importer}
+    return finish(trials, label_spec, collector, provenance=provenance), collector.report
+
+
 # -- labels -------------------------------------------------------------------------------------
 @dataclass
 class LabelSpec:
@@ -712,6 +779,26 @@ def parse_label_spec(
         else:
             spec.multilabels[str(task)] = _str_list(value, where, f"labels.multilabels.{task}")
     return spec
+
+
+def labels_option(
+    cfg: Mapping[str, Any],
+    where: str,
+    labels: str | Path | Mapping[str, Any] | None,
+    label_columns: Sequence[str] | None,
+    multilabels: Mapping[str, Any] | None,
+    object_id_column: str | None,
+    base: Path,
+) -> LabelSpec | None:
+    """The labels of the importers' keywords, else the mapping's ``labels``; relative paths are below ``base``."""
+    return parse_label_spec(
+        labels if labels is not None else cfg.get("labels"),
+        where,
+        object_column=object_id_column,
+        columns=label_columns,
+        multilabels=multilabels,
+        base=base,
+    )
 
 
 def _label_values(values: np.ndarray) -> pd.Series:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -11,25 +12,21 @@ import numpy as np
 from .._trialset import TrialSet
 from ..utils import progress
 from ._import_common import (
-    TIME_UNITS,
     Collector,
     ImportReport,
     ImportValidationError,
     OnError,
     Piece,
-    _str_list,
-    assemble,
     check_columns,
+    check_options,
     compile_pattern,
-    finish,
+    import_trials,
     info_from_name,
-    load_mapping,
-    merge_options,
+    labels_option,
     meta_value,
-    parse_label_spec,
     parse_modalities,
     read_csv_text,
-    run_piece,
+    read_options,
     segments,
     signals_from_columns,
 )
@@ -52,20 +49,6 @@ CSV_KEYS = (
     "labels",
     "rtol",
 )
-
-
-def _time_scale(cfg: Mapping[str, Any], where: str) -> float:
-    unit = cfg.get("time_unit", "s")
-    if unit not in TIME_UNITS:
-        raise ImportValidationError(where, None, "time_unit", f"must be one of {sorted(TIME_UNITS)}, got {unit!r}")
-    return TIME_UNITS[unit]
-
-
-def _rtol(cfg: Mapping[str, Any], where: str) -> float:
-    rtol = cfg.get("rtol", 0.05)
-    if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 <= rtol < 1:
-        raise ImportValidationError(where, None, "rtol", f"must be a number in [0, 1), got {rtol!r}")
-    return float(rtol)
 
 
 def _file_infos(
@@ -281,10 +264,8 @@ def import_csv(
     >>> report.to_csv("skipped.csv")  # doctest: +SKIP
     """
     folder = Path(folder)
-    raw, where = load_mapping(mapping)
-    cfg = merge_options(
-        raw,
-        where,
+    cfg, where = read_options(
+        mapping,
         CSV_KEYS,
         modalities=modalities,
         time=time,
@@ -297,45 +278,25 @@ def import_csv(
         pattern=pattern,
         files=files,
         files_table=files_table,
-        ignore=list(ignore) if ignore is not None else None,
+        ignore=ignore,
         rtol=rtol,
     )
     if not folder.is_dir():
         raise ImportValidationError(folder, None, "", "not a folder")
     specs = parse_modalities(cfg.get("modalities"), where, default_sfreq=cfg.get("sfreq"))
-    if cfg.get("ignore") is not None:
-        cfg["ignore"] = _str_list(cfg["ignore"], where, "ignore")
-    if cfg.get("time") is None and any(s.sfreq is None and s.time is None for s in specs):
-        missing = next(s.name for s in specs if s.sfreq is None and s.time is None)
-        raise ImportValidationError(
-            where, None, f"modalities.{missing}", "no sampling rate: give sfreq or a time column"
-        )
-    scale = _time_scale(cfg, where)
-    tol = _rtol(cfg, where)
-    label_spec = parse_label_spec(
-        labels if labels is not None else cfg.get("labels"),
-        where,
-        object_column=object_id_column,
-        columns=label_columns,
-        multilabels=multilabels,
-        base=folder,
-    )
+    scale, tol = check_options(cfg, where, specs)
+    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, folder)
 
-    report = ImportReport(str(folder))
-    collector = Collector(on_error, report)
+    collector = Collector(on_error, ImportReport(str(folder)))
     infos = _file_infos(folder, cfg, where, collector)
-    pieces: list[Piece] = []
-    failed: dict[str, str] = {}
-    for path, info in progress(infos, desc="importing CSV files", verbose=verbose):
-        report.n_files += 1
-        trial_id = info.get("trial") or _default_trial_id(path, folder)
-
-        def build(path: Path = path, info: dict = info) -> list[Piece]:
-            return _read_one(path, folder, info, cfg, specs, scale=scale, rtol=tol)
-
-        pieces.extend(
-            run_piece(collector, failed, str(path), build, trial_id, info.get("object") or cfg.get("object") or "")
+    collector.report.n_files = len(infos)
+    jobs = (
+        (
+            str(path),
+            info.get("trial") or _default_trial_id(path, folder),
+            info.get("object") or cfg.get("object") or "",
+            partial(_read_one, path, folder, info, cfg, specs, scale=scale, rtol=tol),
         )
-    trials = assemble(pieces, failed, collector)
-    ts = finish(trials, label_spec, collector, provenance={"source": str(folder), "importer": "import_csv"})
-    return ts, report
+        for path, info in progress(infos, desc="importing CSV files", verbose=verbose)
+    )
+    return import_trials(jobs, collector, label_spec, source=str(folder), importer="import_csv")

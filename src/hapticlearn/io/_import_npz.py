@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -21,18 +22,16 @@ from ._import_common import (
     Piece,
     _positive,
     _str_list,
-    assemble,
     check_columns,
-    finish,
-    load_mapping,
-    merge_options,
+    check_options,
+    default_ep_column,
+    import_trials,
+    labels_option,
     meta_value,
-    parse_label_spec,
     read_csv_text,
-    run_piece,
+    read_options,
     signals_from_columns,
 )
-from ._import_csv import _rtol, _time_scale
 
 __all__ = ["import_npz"]
 
@@ -290,10 +289,8 @@ def import_npz(
     report : ImportReport
     """
     metadata = Path(metadata)
-    raw, where = load_mapping(mapping)
-    cfg = merge_options(
-        raw,
-        where,
+    cfg, where = read_options(
+        mapping,
         NPZ_KEYS,
         modalities=modalities,
         file_column=file_column,
@@ -302,34 +299,20 @@ def import_npz(
         object_column=object_column,
         ep_column=ep_column,
         ep=ep,
-        meta_columns=list(meta_columns) if meta_columns is not None else None,
+        meta_columns=meta_columns,
         time_unit=time_unit,
         sfreq=sfreq,
-        ignore=list(ignore) if ignore is not None else None,
+        ignore=ignore,
         rtol=rtol,
     )
-    if "ep_column" not in cfg:
-        cfg["ep_column"] = None if cfg.get("ep") else "ep"
-    if cfg["ep_column"] is None and not cfg.get("ep"):
-        raise ImportValidationError(where, None, "ep", "give ep_column or a constant ep")
+    default_ep_column(cfg, where)
     arrays = _parse_npz_modalities(cfg.get("modalities"), where, cfg.get("sfreq"))
-    for key in ("meta_columns", "ignore"):
-        if cfg.get(key) is not None:
-            cfg[key] = _str_list(cfg[key], where, key)
-    scale = _time_scale(cfg, where)
-    tol = _rtol(cfg, where)
-    label_spec = parse_label_spec(
-        labels if labels is not None else cfg.get("labels"),
-        where,
-        object_column=object_id_column,
-        columns=label_columns,
-        multilabels=multilabels,
-        base=metadata.parent,
-    )
+    scale, tol = check_options(cfg, where)
+    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, metadata.parent)
 
     table = read_csv_text(metadata, what="metadata file")
-    structural = [cfg.get("file_column", "file"), cfg.get("trial_column", "trial"), cfg.get("object_column", "object")]
-    structural += [c for c in (cfg.get("ep_column"), cfg.get("index_column")) if c]
+    fc, tc, oc = cfg.get("file_column", "file"), cfg.get("trial_column", "trial"), cfg.get("object_column", "object")
+    structural = [fc, tc, oc, *(c for c in (cfg.get("ep_column"), cfg.get("index_column")) if c)]
     meta_cols = cfg.get("meta_columns")
     if meta_cols is None:
         meta_cols = [c for c in table.header if c not in structural and c not in (cfg.get("ignore") or [])]
@@ -337,30 +320,26 @@ def import_npz(
     if len(table) == 0:
         raise ImportValidationError(table.file, None, "", "empty metadata file: a header but no rows")
 
-    report = ImportReport(table.file)
-    collector = Collector(on_error, report)
+    collector = Collector(on_error, ImportReport(table.file))
     archives = _Archives()
-    pieces: list[Piece] = []
-    failed: dict[str, str] = {}
+    base = metadata.parent
     files: set[str] = set()
-    tc = cfg.get("trial_column", "trial")
-    try:
+
+    def jobs() -> Iterator[tuple[str, str, str, Callable[[], list[Piece]]]]:
         for i in progress(range(len(table)), desc="importing npz", verbose=verbose):
             row = {c: str(table.columns[c][i]) for c in table.header}
             line = int(table.lines[i])
-            files.add(row[cfg.get("file_column", "file")].strip())
+            files.add(row[fc].strip())
+            read = partial(
+                _row_pieces, line, table.file, row, base, cfg, arrays, archives, meta_cols, scale=scale, rtol=tol
+            )
+            yield table.file, row[tc].strip(), row.get(oc, "").strip(), read
 
-            def build(row: dict = row, line: int = line) -> list[Piece]:
-                return _row_pieces(
-                    line, table.file, row, metadata.parent, cfg, arrays, archives, meta_cols, scale=scale, rtol=tol
-                )
-
-            object_hint = row.get(cfg.get("object_column", "object"), "").strip()
-            pieces.extend(run_piece(collector, failed, table.file, build, row[tc].strip(), object_hint))
+    try:
+        ts, report = import_trials(
+            jobs(), collector, label_spec, source=table.file, importer="import_npz", keep_source=False
+        )
     finally:
         archives.close()
     report.n_files = len(files)
-    trials = assemble(pieces, failed, collector)
-    for t in trials:
-        t.meta.pop("source", None)
-    return finish(trials, label_spec, collector, provenance={"source": table.file, "importer": "import_npz"}), report
+    return ts, report

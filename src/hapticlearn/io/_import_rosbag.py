@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -18,17 +19,15 @@ from ._import_common import (
     OnError,
     Piece,
     _str_list,
-    assemble,
-    finish,
-    load_mapping,
-    merge_options,
+    check_options,
+    import_trials,
+    labels_option,
     meta_value,
-    parse_label_spec,
     parse_modalities,
-    run_piece,
+    read_options,
     signals_from_columns,
 )
-from ._import_csv import _file_infos, _rtol
+from ._import_csv import _file_infos
 
 __all__ = ["import_rosbag"]
 
@@ -299,10 +298,8 @@ def import_rosbag(
     except ImportError as err:  # pragma: no cover - rosbags is in the 'ros' extra
         raise ImportError("importing ROS bags needs rosbags: pip install 'hapticlearn[ros]'") from err
     path = Path(path)
-    raw, where = load_mapping(mapping)
-    cfg = merge_options(
-        raw,
-        where,
+    cfg, where = read_options(
+        mapping,
         BAG_KEYS,
         topics=topics,
         ep=ep,
@@ -311,43 +308,31 @@ def import_rosbag(
         pattern=pattern,
         files_table=files_table,
         clock=clock,
-        ignore=list(ignore) if ignore is not None else None,
+        ignore=ignore,
         rtol=rtol,
     )
     if cfg.get("clock", "header") not in ("header", "bag"):
         raise ImportValidationError(where, None, "clock", f"must be 'header' or 'bag', got {cfg['clock']!r}")
     specs = _parse_topics(cfg.get("topics"), where)
-    if cfg.get("ignore") is not None:
-        cfg["ignore"] = _str_list(cfg["ignore"], where, "ignore")
-    tol = _rtol(cfg, where)
+    _, tol = check_options(cfg, where)
     if not path.exists():
         raise ImportValidationError(path, None, "", "no such file or folder")
     folder = path if path.is_dir() and not _is_ros2(path) else path.parent
-    label_spec = parse_label_spec(
-        labels if labels is not None else cfg.get("labels"),
-        where,
-        object_column=object_id_column,
-        columns=label_columns,
-        multilabels=multilabels,
-        base=folder,
-    )
-    report = ImportReport(str(path))
-    collector = Collector(on_error, report)
+    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, folder)
+    collector = Collector(on_error, ImportReport(str(path)))
     if path.is_file() or _is_ros2(path):
         single = cfg.get("pattern")
         infos = _file_infos(folder, {"pattern": single}, where, collector, discover=lambda _: [path], what="bags")
     else:
         infos = _file_infos(folder, cfg, where, collector, discover=_discover, what="bags")
-    pieces: list[Piece] = []
-    failed: dict[str, str] = {}
-    for bag, info in progress(infos, desc="importing bags", verbose=verbose):
-        report.n_files += 1
-
-        def build(bag: Path = bag, info: dict = info) -> list[Piece]:
-            return _read_bag(bag, info, cfg, specs, tol)
-
-        object_hint = info.get("object") or cfg.get("object") or ""
-        pieces.extend(run_piece(collector, failed, str(bag), build, info.get("trial") or bag.stem, object_hint))
-    trials = assemble(pieces, failed, collector)
-    ts = finish(trials, label_spec, collector, provenance={"source": str(path), "importer": "import_rosbag"})
-    return ts, report
+    collector.report.n_files = len(infos)
+    jobs = (
+        (
+            str(bag),
+            info.get("trial") or bag.stem,
+            info.get("object") or cfg.get("object") or "",
+            partial(_read_bag, bag, info, cfg, specs, tol),
+        )
+        for bag, info in progress(infos, desc="importing bags", verbose=verbose)
+    )
+    return import_trials(jobs, collector, label_spec, source=str(path), importer="import_rosbag")

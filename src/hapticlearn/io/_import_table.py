@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -18,21 +19,18 @@ from ._import_common import (
     ModalitySpec,
     OnError,
     Piece,
-    _str_list,
-    assemble,
     check_columns,
-    finish,
-    load_mapping,
-    merge_options,
+    check_options,
+    default_ep_column,
+    import_trials,
+    labels_option,
     meta_value,
-    parse_label_spec,
     parse_modalities,
     read_csv_text,
-    run_piece,
+    read_options,
     signals_from_columns,
     to_float,
 )
-from ._import_csv import _rtol, _time_scale
 
 __all__ = ["import_table"]
 
@@ -226,10 +224,8 @@ def import_table(
     report : ImportReport
     """
     path = Path(path)
-    raw, where = load_mapping(mapping)
-    cfg = merge_options(
-        raw,
-        where,
+    cfg, where = read_options(
+        mapping,
         TABLE_KEYS,
         modalities=modalities,
         trial_column=trial_column,
@@ -237,38 +233,19 @@ def import_table(
         ep=ep,
         object_column=object_column,
         modality_column=modality_column,
-        meta_columns=list(meta_columns) if meta_columns is not None else None,
+        meta_columns=meta_columns,
         time=time,
         time_unit=time_unit,
         sfreq=sfreq,
-        ignore=list(ignore) if ignore is not None else None,
+        ignore=ignore,
         rtol=rtol,
     )
     cfg.setdefault("trial_column", "trial")
     cfg.setdefault("object_column", "object")
-    if "ep_column" not in cfg:
-        cfg["ep_column"] = None if cfg.get("ep") else "ep"
-    if cfg["ep_column"] is None and not cfg.get("ep"):
-        raise ImportValidationError(where, None, "ep", "give ep_column or a constant ep")
+    default_ep_column(cfg, where)
     specs = parse_modalities(cfg.get("modalities"), where, default_sfreq=cfg.get("sfreq"))
-    for key in ("meta_columns", "ignore"):
-        if cfg.get(key) is not None:
-            cfg[key] = _str_list(cfg[key], where, key)
-    if cfg.get("time") is None and any(s.sfreq is None and s.time is None for s in specs):
-        missing = next(s.name for s in specs if s.sfreq is None and s.time is None)
-        raise ImportValidationError(
-            where, None, f"modalities.{missing}", "no sampling rate: give sfreq or a time column"
-        )
-    scale = _time_scale(cfg, where)
-    tol = _rtol(cfg, where)
-    label_spec = parse_label_spec(
-        labels if labels is not None else cfg.get("labels"),
-        where,
-        object_column=object_id_column,
-        columns=label_columns,
-        multilabels=multilabels,
-        base=path.parent,
-    )
+    scale, tol = check_options(cfg, where, specs)
+    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, path.parent)
 
     file = str(path)
     if not path.is_file():
@@ -279,22 +256,16 @@ def import_table(
     else:
         text = read_csv_text(path)
         header, columns, rows = text.header, text.columns, text.lines
-    report = ImportReport(file, n_files=1)
-    collector = Collector(on_error, report)
-    structural = [cfg["trial_column"], cfg["object_column"]]
-    for key in ("ep_column", "modality_column", "time"):
-        if cfg.get(key) is not None:
-            structural.append(cfg[key])
+    collector = Collector(on_error, ImportReport(file, n_files=1))
+    tc, oc = cfg["trial_column"], cfg["object_column"]
+    structural = [tc, oc, *(cfg[k] for k in ("ep_column", "modality_column", "time") if cfg.get(k) is not None)]
     structural += [s.time for s in specs if s.time is not None] + (cfg.get("meta_columns") or [])
     expected = list(dict.fromkeys([*structural, *(c for s in specs for c in s.columns)]))
     check_columns(header, expected, cfg.get("ignore") or [], file, row=None if parquet else 1)
     if len(rows) == 0:
         raise ImportValidationError(file, None, "", "empty table: no rows")
 
-    tc = cfg["trial_column"]
     ids = np.array([_key(v) for v in columns[tc].tolist()], dtype=object)
-    pieces: list[Piece] = []
-    failed: dict[str, str] = {}
     empty = np.flatnonzero(ids == "")
     if empty.size:
         collector.problem(
@@ -304,15 +275,13 @@ def import_table(
     by_code = np.argsort(codes, kind="stable")
     bounds = np.searchsorted(codes[by_code], np.arange(len(order) + 1))
     groups = [(str(t), by_code[bounds[k] : bounds[k + 1]]) for k, t in enumerate(order) if t]
-    for trial, idx in progress(groups, desc="importing trials", verbose=verbose):
-
-        def build(trial: str = trial, idx: np.ndarray = idx) -> list[Piece]:
-            return _trial_pieces(file, trial, idx, columns, rows, cfg, specs, scale=scale, rtol=tol)
-
-        object_hint = _key(columns[cfg["object_column"]][idx[0]])
-        pieces.extend(run_piece(collector, failed, file, build, trial, object_hint))
-    trials = assemble(pieces, failed, collector)
-    for t in trials:
-        t.meta.pop("source", None)
-    ts = finish(trials, label_spec, collector, provenance={"source": file, "importer": "import_table"})
-    return ts, report
+    jobs = (
+        (
+            file,
+            trial,
+            _key(columns[oc][idx[0]]),
+            partial(_trial_pieces, file, trial, idx, columns, rows, cfg, specs, scale=scale, rtol=tol),
+        )
+        for trial, idx in progress(groups, desc="importing trials", verbose=verbose)
+    )
+    return import_trials(jobs, collector, label_spec, source=file, importer="import_table", keep_source=False)

@@ -1,0 +1,107 @@
+"""``hapticlearn tune CONFIG.yaml`` and ``hapticlearn export MODEL --format onnx`` (the ``torch`` extra)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from ._util import console, fail
+
+
+def _load_tune_data(spec: dict[str, Any]):
+    """``data: {file: arrays.npz}`` (keys X, y, optional groups) or ``data: {preset: nico, size: tiny}``."""
+    import numpy as np
+
+    if "file" in spec:
+        with np.load(Path(spec["file"]), allow_pickle=False) as arrays:
+            return arrays["X"], arrays["y"], arrays["groups"] if "groups" in arrays else None
+    if spec.get("preset") == "nico":
+        from ..reproductions._neural_data import load_nico_arrays
+
+        loaded = load_nico_arrays(spec.get("size", "tiny"), random_state=int(spec.get("random_state", 0)))
+        return loaded["X"], loaded["y"], None
+    raise ValueError("data must give 'file: PATH.npz' (X, y, groups) or 'preset: nico'")
+
+
+def tune_from_config(config_path: Path) -> dict[str, Any]:
+    """Run the search a YAML file describes; returns the best trial as a dict.
+
+    Keys: ``estimator`` (a class name of :data:`hapticlearn.models.torch.ESTIMATORS`), ``params``,
+    ``space`` (``table1`` or a mapping name -> [kind, low, high]), ``data``, ``n_trials``, ``timeout``,
+    ``storage`` (SQLite file, default beside the config), ``study_name``, ``random_state``.
+    """
+    import yaml
+
+    from ..models.torch import ESTIMATORS, tune
+
+    config = yaml.safe_load(Path(config_path).read_text()) or {}
+    name = config.get("estimator")
+    if name not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {name!r}")
+    estimator = ESTIMATORS[name](**(config.get("params") or {}))
+    space = config.get("space", "table1")
+    if isinstance(space, dict):
+        space = {k: tuple(v) for k, v in space.items()}
+    X, y, groups = _load_tune_data(config.get("data") or {})
+    storage = config.get("storage", str(Path(config_path).with_suffix(".db")))
+    study = tune(
+        estimator,
+        X,
+        y,
+        groups=groups,
+        space=space,
+        n_trials=int(config.get("n_trials", 20)),
+        timeout=config.get("timeout"),
+        storage=storage,
+        study_name=config.get("study_name"),
+        random_state=config.get("random_state", 0),
+    )
+    best = study.best_trial
+    return {
+        "study": study.study_name,
+        "storage": storage,
+        "n_trials": len(study.trials),
+        "best_value": best.value,
+        "best_params": best.params,
+    }
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("tune")
+    def tune_cli(
+        config: Annotated[Path, typer.Argument(help="Search YAML (estimator, params, space, data, n_trials).")],
+    ) -> None:
+        """Search hyperparameters with Optuna; the study resumes from its SQLite file."""
+        if not config.is_file():
+            fail(f"config file {config} not found")
+        try:
+            result = tune_from_config(config)
+        except ImportError as err:
+            fail(f"{err}; install the 'torch' and 'hpo' extras")
+        except (ValueError, KeyError, FileNotFoundError) as err:
+            fail(str(err))
+        console.print_json(data=result)
+
+    @app.command("export")
+    def export_cli(
+        model: Annotated[Path, typer.Argument(help="Model folder written by save_model (config.json, weights.pt).")],
+        format: Annotated[str, typer.Option("--format", "-f", help="Export format (onnx).")] = "onnx",
+        out: Annotated[Path | None, typer.Option("--out", "-o", help="Output file (default MODEL.onnx).")] = None,
+        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
+    ) -> None:
+        """Export a saved torch model for inference (ONNX, run with onnxruntime)."""
+        if format != "onnx":
+            fail(f"unknown format {format!r}; supported: onnx")
+        if not (model / "config.json").is_file():
+            fail(f"{model} is not a saved model folder (no config.json)")
+        try:
+            from ..models.torch import export_onnx, load_model
+
+            path = export_onnx(load_model(model), out or model.with_suffix(".onnx"), overwrite=overwrite)
+        except ImportError as err:
+            fail(f"{err}; install the 'torch' and 'export' extras")
+        except (ValueError, FileExistsError) as err:
+            fail(str(err))
+        console.print(f"wrote {path}")

@@ -1,0 +1,260 @@
+"""Saving, loading and ONNX export of the fitted torch estimators, without pickle of arbitrary code.
+
+A saved model is a folder:
+
+* ``config.json``: the estimator's class name (looked up in :data:`ESTIMATORS`, never imported from the
+  file), its parameters, input shape, heads with their class names, preprocessing, parameter count and the
+  versions it was made with;
+* ``weights.pt``: the module's ``state_dict``, tensors only, read back with ``torch.load(weights_only=True)``.
+
+:func:`export_onnx` writes an ONNX graph of the same module (input scaling included) whose metadata
+carries the config; :class:`OnnxModel` runs it with onnxruntime and decodes the logits exactly as the
+estimator does.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from ...utils import to_jsonable, write_json
+from ...utils._sysinfo import sys_info
+from ._engine import BaseTorchClassifier, HeadSpec, _StandardizeInput, resolve_device
+from ._haptic_image_cnn import HapticImageCNNClassifier
+from ._multitask import MultitaskClassifier
+from ._nico import NicoCNNClassifier, NicoLSTMClassifier, NicoMLPClassifier
+from ._tactile_cnn import TactileCNNClassifier
+from ._visual import VisualClassifier
+
+__all__ = ["ESTIMATORS", "save_model", "load_model", "export_onnx", "OnnxModel", "FORMAT_VERSION"]
+
+FORMAT_VERSION = 1
+ESTIMATORS: dict[str, type[BaseTorchClassifier]] = {
+    cls.__name__: cls
+    for cls in (
+        TactileCNNClassifier,
+        HapticImageCNNClassifier,
+        NicoCNNClassifier,
+        NicoLSTMClassifier,
+        NicoMLPClassifier,
+        VisualClassifier,
+        MultitaskClassifier,
+    )
+}
+
+
+def _allowed_transformers() -> dict[str, type]:
+    """The only estimator-valued parameters a saved model may hold (rebuilt by name, never unpickled)."""
+    from ...preprocessing import ImageAugmentation
+
+    return {"ImageAugmentation": ImageAugmentation}
+
+
+def _encode_params(value):
+    """Tuples survive JSON as ``{"__tuple__": [...]}`` so that loaded parameters equal the saved ones."""
+    if hasattr(value, "get_params") and type(value).__name__ in _allowed_transformers():
+        return {"__estimator__": type(value).__name__, "params": _encode_params(value.get_params(deep=False))}
+    if isinstance(value, tuple):
+        return {"__tuple__": [_encode_params(v) for v in value]}
+    if isinstance(value, list):
+        return [_encode_params(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _encode_params(v) for k, v in value.items()}
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, np.generic):
+        return value.item()
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(f"parameter value {value!r} of type {type(value).__name__} cannot be saved as plain data")
+
+
+def _decode_params(value):
+    if isinstance(value, dict):
+        if set(value) == {"__tuple__"}:
+            return tuple(_decode_params(v) for v in value["__tuple__"])
+        if set(value) == {"__estimator__", "params"}:
+            allowed = _allowed_transformers()
+            if value["__estimator__"] not in allowed:
+                raise ValueError(f"unknown transformer {value['__estimator__']!r} in config; known: {sorted(allowed)}")
+            return allowed[value["__estimator__"]](**_decode_params(value["params"]))
+        return {k: _decode_params(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_decode_params(v) for v in value]
+    return value
+
+
+def _full_config(estimator: BaseTorchClassifier) -> dict[str, Any]:
+    config = estimator.get_config()
+    config["params"] = _encode_params(config["params"])
+    config["format"] = "hapticlearn-torch-model"
+    config["format_version"] = FORMAT_VERSION
+    config["versions"] = sys_info()
+    return to_jsonable(config)
+
+
+def save_model(estimator: BaseTorchClassifier, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
+    """Write the fitted ``estimator`` to the folder ``path`` (``config.json`` + ``weights.pt``)."""
+    path = Path(path)
+    if type(estimator).__name__ not in ESTIMATORS:
+        raise TypeError(f"cannot save {type(estimator).__name__}; known estimators: {sorted(ESTIMATORS)}")
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
+    config = _full_config(estimator)
+    path.mkdir(parents=True, exist_ok=True)
+    state = {k: v.detach().cpu().clone() for k, v in estimator.module_.state_dict().items()}
+    fd, tmp = tempfile.mkstemp(prefix=".weights.", suffix=".tmp", dir=path)
+    os.close(fd)
+    try:
+        torch.save(state, tmp)
+        os.replace(tmp, path / "weights.pt")
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    write_json(path / "config.json", config, overwrite=True)
+    return path
+
+
+def _tuplify(shape):
+    if isinstance(shape, dict):
+        return {k: tuple(int(s) for s in v) for k, v in shape.items()}
+    return tuple(int(s) for s in shape)
+
+
+def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> BaseTorchClassifier:
+    """An estimator with the fitted attributes of ``config`` but no weights yet."""
+    if config.get("format") != "hapticlearn-torch-model":
+        raise ValueError("not a hapticlearn torch model (config.json lacks format 'hapticlearn-torch-model')")
+    if int(config.get("format_version", 0)) > FORMAT_VERSION:
+        raise ValueError(f"model format version {config['format_version']} is newer than this hapticlearn reads")
+    name = config["estimator"]
+    if name not in ESTIMATORS:
+        raise ValueError(f"unknown estimator {name!r} in config; known: {sorted(ESTIMATORS)}")
+    est = ESTIMATORS[name](**_decode_params(config["params"]))
+    est.heads_ = [HeadSpec(**h) for h in config["heads"]]
+    est.input_shape_ = _tuplify(config["input_shape"])
+    est.raw_input_shape_ = _tuplify(config.get("raw_input_shape", config["input_shape"]))
+    if getattr(est, "augmentation", None) is not None:
+        est.augmentation_ = est.augmentation
+    est.n_outputs_ = tuple(h.n_outputs for h in est.heads_)
+    est.y_ndim_ = config["y_ndim"]
+    est.n_parameters_ = config["n_parameters"]
+    est.n_epochs_ = config["n_epochs"]
+    est.history_ = []
+    est.device_ = resolve_device(device)
+    if "tasks" in config:
+        est.tasks_ = [tuple(t) for t in config["tasks"]]
+    if len(est.heads_) == 1 and est.heads_[0].kind == "multiclass":
+        est.classes_ = np.asarray(est.heads_[0].classes)
+    else:
+        est.classes_ = [np.asarray(h.classes) for h in est.heads_]
+    return est
+
+
+def load_model(path: str | os.PathLike, *, device: str = "cpu") -> BaseTorchClassifier:
+    """Read a model written by :func:`save_model`; weights are loaded with ``weights_only=True``."""
+    path = Path(path)
+    config = json.loads((path / "config.json").read_text())
+    est = _skeleton(config, device=device)
+    state = torch.load(path / "weights.pt", map_location="cpu", weights_only=True)
+    pretrained = getattr(est, "pretrained", None)
+    if pretrained:
+        est.pretrained = False  # the saved weights replace the ImageNet ones; no need to read them
+    core = est._build_module(est.input_shape_, est.n_outputs_)
+    if pretrained:
+        est.pretrained = pretrained
+    if config["preprocessing"]["scale_input"]:
+        module = _StandardizeInput(core, state["mean"].numpy(), state["std"].numpy())
+        est.input_mean_, est.input_std_ = state["mean"].numpy(), state["std"].numpy()
+    else:
+        module = core
+    module.load_state_dict(state, strict=True)
+    est.module_ = module.to(est.device_).eval()
+    return est
+
+
+def _dummy_inputs(est: BaseTorchClassifier) -> tuple[tuple, list[str]]:
+    shape = est.input_shape_
+    if isinstance(shape, dict):
+        names = [k for k in ("tactile", "image") if k in shape]
+        return tuple(torch.zeros((2, *shape[k])) for k in names), names
+    return (torch.zeros((2, *shape)),), ["input"]
+
+
+def export_onnx(
+    estimator: BaseTorchClassifier, path: str | os.PathLike, *, overwrite: bool = False, opset_version: int = 18
+) -> Path:
+    """Write the fitted ``estimator``'s module as ONNX (dynamic batch size) with its config in the metadata."""
+    import onnx
+
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
+    config = _full_config(estimator)
+    module = estimator.module_
+    device = next(module.parameters()).device
+    module = module.cpu().eval()
+    args, names = _dummy_inputs(estimator)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        with warnings.catch_warnings():  # the TorchScript exporter's deprecation and tracer notes
+            warnings.simplefilter("ignore")
+            torch.onnx.export(
+                module,
+                args,
+                str(tmp),
+                input_names=names,
+                output_names=["logits"],
+                dynamic_axes={**{n: {0: "batch"} for n in names}, "logits": {0: "batch"}},
+                opset_version=opset_version,
+                dynamo=False,
+            )
+        model = onnx.load(str(tmp))
+        entry = model.metadata_props.add()
+        entry.key, entry.value = "hapticlearn_config", json.dumps(config)
+        onnx.save(model, str(tmp))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+        module.to(device)
+    return path
+
+
+class OnnxModel:
+    """Inference with onnxruntime on a file written by :func:`export_onnx`: ``decision_function``,
+    ``predict_proba`` and ``predict`` behave as the estimator's."""
+
+    def __init__(self, path: str | os.PathLike):
+        import onnxruntime as ort
+
+        self.path = Path(path)
+        self.session = ort.InferenceSession(str(self.path), providers=["CPUExecutionProvider"])
+        meta = self.session.get_modelmeta().custom_metadata_map
+        if "hapticlearn_config" not in meta:
+            raise ValueError(f"{self.path} was not written by hapticlearn's export_onnx (no config metadata)")
+        self.config = json.loads(meta["hapticlearn_config"])
+        self._decoder = _skeleton(self.config)
+        self.input_names = [i.name for i in self.session.get_inputs()]
+
+    def decision_function(self, X) -> np.ndarray:
+        X = self._decoder._model_view(self._decoder._check_X(X, reset=False))
+        feeds = (
+            {k: np.ascontiguousarray(X[k]) for k in self.input_names}
+            if isinstance(X, dict)
+            else {self.input_names[0]: np.ascontiguousarray(X)}
+        )
+        return self.session.run(["logits"], feeds)[0]
+
+    def predict_proba(self, X):
+        return self._decoder._proba_from_logits(self.decision_function(X))
+
+    def predict(self, X):
+        return self._decoder._predict_from_logits(self.decision_function(X))

@@ -1,0 +1,143 @@
+"""The tactile 1D CNN of Zhang et al. (paper 000, "Object Description Using Visual and Tactile Data").
+
+Three ``Conv1d`` + ReLU layers over a ``C x T`` tactile matrix (32 x 150 for PHAC-2: PDC, PAC, TDC, TAC
+and four PCA electrode signals in each of four EPs; 4 x 300 for VHAC: PDC and PAC of two NumaTac fingers)
+produce the tactile feature vector ``d_t`` that the paper concatenates with the visual vector ``d_v``.
+
+Deviation: the paper gives each layer's (in, out, kernel, stride) only in its Figure 1, which is not in
+the text we have. We use (C, 64, 8, 2), (64, 64, 8, 2), (64, 32, 4, 2): ``d_t`` is 32 x 15 = 480 for
+PHAC-2, about 1.5 : 1 against a 768-d visual vector as the paper asks (``d_v : d_t ~ 1.5 : 1``), and
+32 x 34 = 1088 for VHAC. All three are parameters.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from ._engine import BaseTorchClassifier, conv_out
+
+__all__ = ["TactileCNN", "TactileCNNClassifier"]
+
+
+class TactileCNN(nn.Module):
+    """Feature extractor (``features``, output ``feature_dim``) plus one linear layer per head, concatenated.
+
+    Parameters
+    ----------
+    input_shape : (int, int)
+        ``(n_channels, n_timepoints)``.
+    n_outputs : tuple of int
+        Output units of each head; ``()`` builds the feature extractor alone (``forward`` returns ``d_t``).
+    channels, kernels, strides : tuple of int
+        Output channels, kernel sizes and strides of the three convolutions.
+    dropout : float
+        Dropout on ``d_t`` before the heads.
+    """
+
+    def __init__(
+        self, input_shape, n_outputs=(), *, channels=(64, 64, 32), kernels=(8, 8, 4), strides=(2, 2, 2), dropout=0.0
+    ):
+        super().__init__()
+        n_channels, n_times = input_shape
+        layers: list[nn.Module] = []
+        length, in_ch = n_times, n_channels
+        for out_ch, k, s in zip(channels, kernels, strides):
+            layers += [nn.Conv1d(in_ch, out_ch, k, stride=s), nn.ReLU()]
+            length = conv_out(length, k, s)
+            if length < 1:
+                raise ValueError(
+                    f"input of {n_times} time points is too short for kernels {kernels}, strides {strides}"
+                )
+            in_ch = out_ch
+        layers.append(nn.Flatten())
+        self.features = nn.Sequential(*layers)
+        self.feature_dim = in_ch * length
+        self.dropout = nn.Dropout(dropout)
+        self.heads = nn.ModuleList(nn.Linear(self.feature_dim, n) for n in n_outputs)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        d_t = self.features(x)
+        if not len(self.heads):
+            return d_t
+        d_t = self.dropout(d_t)
+        return torch.cat([head(d_t) for head in self.heads], dim=1)
+
+
+class TactileCNNClassifier(BaseTorchClassifier):
+    """The tactile 1D CNN of paper 000 with a linear softmax (or multi-hot) head, as an estimator.
+
+    Parameters
+    ----------
+    channels, kernels, strides, dropout
+        Architecture, see :class:`TactileCNN`.
+    max_epochs, batch_size, optimizer, lr, ...
+        Training, see :class:`~hapticlearn.models.torch._engine.BaseTorchClassifier`; the defaults are the
+        paper's Adam with learning rate 2e-5 and batch size 4 (250 epochs in the paper; 100 here, with
+        early stopping).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> X = np.random.default_rng(0).normal(size=(8, 32, 150)).astype("float32")
+    >>> clf = TactileCNNClassifier(max_epochs=1, validation_fraction=0, random_state=0).fit(X, [0, 1] * 4)
+    >>> clf.predict(X).shape
+    (8,)
+    """
+
+    def __init__(
+        self,
+        *,
+        channels=(64, 64, 32),
+        kernels=(8, 8, 4),
+        strides=(2, 2, 2),
+        dropout=0.0,
+        max_epochs=100,
+        batch_size=4,
+        optimizer="adam",
+        lr=2e-5,
+        momentum=0.0,
+        lr_policy=None,
+        lr_gamma=1e-4,
+        lr_power=0.75,
+        weight_decay=0.0,
+        patience=10,
+        validation_fraction=0.2,
+        scale_input=True,
+        classes=None,
+        device="auto",
+        checkpoint_dir=None,
+        random_state=None,
+        verbose=0,
+    ):
+        self.channels = channels
+        self.kernels = kernels
+        self.strides = strides
+        self.dropout = dropout
+        self.max_epochs = max_epochs
+        self.batch_size = batch_size
+        self.optimizer = optimizer
+        self.lr = lr
+        self.momentum = momentum
+        self.lr_policy = lr_policy
+        self.lr_gamma = lr_gamma
+        self.lr_power = lr_power
+        self.weight_decay = weight_decay
+        self.patience = patience
+        self.validation_fraction = validation_fraction
+        self.scale_input = scale_input
+        self.classes = classes
+        self.device = device
+        self.checkpoint_dir = checkpoint_dir
+        self.random_state = random_state
+        self.verbose = verbose
+
+    def _build_module(self, input_shape, n_outputs):
+        return TactileCNN(
+            input_shape,
+            n_outputs,
+            channels=tuple(self.channels),
+            kernels=tuple(self.kernels),
+            strides=tuple(self.strides),
+            dropout=self.dropout,
+        )
