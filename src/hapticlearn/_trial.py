@@ -25,8 +25,8 @@ def _materialise(data: np.ndarray | LazyArray) -> np.ndarray:
 
 def check_name(name: str, what: str) -> str:
     """Refuse names that cannot be HDF5 group names (empty, containing ``/``, or not a string)."""
-    if not isinstance(name, str) or not name or "/" in name or name in {".", ".."}:
-        raise ValueError(f"invalid {what} name {name!r}: names must be non-empty strings without '/'")
+    if not isinstance(name, str) or not name or "/" in name or "\x00" in name or name in {".", ".."}:
+        raise ValueError(f"invalid {what} name {name!r}: names must be non-empty strings without '/' or NUL")
     return name
 
 
@@ -80,6 +80,8 @@ class Signal:
         self.ch_names = ch_names
         self.units = units
         self.sensor = str(sensor)
+        if "\x00" in self.sensor:
+            raise ValueError(f"sensor name {sensor!r} contains a NUL character")
 
     @property
     def data(self) -> np.ndarray:
@@ -170,11 +172,13 @@ class Trial:
         meta: Mapping[str, Any] | None = None,
     ) -> None:
         self.trial_id = str(trial_id)
-        if not self.trial_id:
-            raise ValueError("trial_id must not be empty")
+        if not self.trial_id or "\x00" in self.trial_id:
+            raise ValueError(f"trial_id must be a non-empty string without NUL characters, got {trial_id!r}")
         self.object_id = str(object_id)
-        if not self.object_id:
-            raise ValueError(f"trial {self.trial_id!r}: object_id must not be empty")
+        if not self.object_id or "\x00" in self.object_id:
+            raise ValueError(
+                f"trial {self.trial_id!r}: object_id must be a non-empty string without NUL, got {object_id!r}"
+            )
         self.signals: dict[str, dict[str, Signal]] = {}
         for ep, mods in signals.items():
             check_name(ep, f"trial {self.trial_id!r}: EP")

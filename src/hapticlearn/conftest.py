@@ -7,6 +7,13 @@ import socket
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# CI draws the same hypothesis examples every run, so a landing never depends on luck;
+# locally the examples are random and keep exploring.
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 #: ``../shared/datasets`` beside the repository (present on developer machines and in CI).
 SHARED_DATASETS = Path(__file__).resolve().parents[3] / "shared" / "datasets"

@@ -95,7 +95,8 @@ def _write_table(group: h5py.Group, table: pd.DataFrame) -> None:
             ds.attrs["kind"] = "numeric"
         else:
             missing = values.isna().to_numpy()
-            text = np.array(["" if m else str(v) for v, m in zip(values, missing)], dtype=object)
+            # JSON-encoded so that any text (embedded NULs included) survives HDF5's C strings
+            text = np.array(["" if m else json.dumps(str(v)) for v, m in zip(values, missing)], dtype=object)
             ds = group.create_dataset(name, data=text, dtype=h5py.string_dtype())
             ds.attrs["kind"] = "string"
             ds.attrs["missing"] = missing
@@ -112,7 +113,9 @@ def _read_table(group: h5py.Group, where: str) -> pd.DataFrame:
                 data[col] = ds[()]
             else:
                 missing = ds.attrs["missing"]
-                data[col] = pd.Series([None if m else s.decode() for s, m in zip(ds[()], missing)], dtype=object)
+                data[col] = pd.Series(
+                    [None if m else json.loads(s.decode()) for s, m in zip(ds[()], missing)], dtype=object
+                )
     except KeyError as err:
         raise FormatError(f"{where}: missing field {err}") from None
     frame = pd.DataFrame(

@@ -217,3 +217,14 @@ def test_write_trialset_function_matches_method(tmp_path):
 def test_empty_trialset_round_trips(tmp_path):
     empty = TrialSet([])
     assert read_trialset(empty.save(tmp_path / "empty.h5")) == empty
+
+
+def test_text_with_nul_characters_round_trips_in_label_tables(tmp_path):
+    ts = TrialSet(
+        [Trial({}, trial_id="t", object_id="o")],
+        objects=pd.DataFrame({"category": ["a\x00b"], "name": ['"quoted" \\ text']}, index=["o"]),
+    )
+    back = read_trialset(ts.save(tmp_path / "nul.h5"))
+    assert back.objects.loc["o", "category"] == "a\x00b" and back.objects.loc["o", "name"] == '"quoted" \\ text'
+    with pytest.raises(ValueError, match="without NUL"):
+        Trial({}, trial_id="t\x00", object_id="o")
