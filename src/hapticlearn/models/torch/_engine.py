@@ -163,7 +163,8 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
     """Shared fit/predict logic of the torch classifiers (not used directly).
 
     Subclasses define ``__init__`` with their architecture's parameters followed by the training
-    parameters below, and implement :meth:`_build_module`.
+    parameters below (an explicit keyword signature, which ``get_params`` reads) ending in
+    ``self._store_params(locals())``, and implement :meth:`_build_module`.
 
     Training parameters
     -------------------
@@ -218,6 +219,11 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         "random_state",
         "verbose",
     )
+
+    def _store_params(self, params: dict[str, Any]) -> None:
+        """Store every ``__init__`` argument in ``params`` (its ``locals()``) untouched, under its own name."""
+        for name in self._get_param_names():
+            setattr(self, name, params[name])
 
     # ------------------------------------------------------------------ to override
     def _build_module(self, input_shape: tuple[int, ...], n_outputs: tuple[int, ...]) -> nn.Module:
@@ -471,10 +477,7 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         self.history_ = [{k: v for k, v in row.items() if k != "batches"} for row in self.net_.history]
         self.n_epochs_ = len(self.history_)
         self.n_parameters_ = count_parameters(core)
-        if len(self.heads_) == 1 and self.heads_[0].kind == "multiclass":
-            self.classes_ = np.asarray(self.heads_[0].classes)
-        else:
-            self.classes_ = [np.asarray(h.classes) for h in self.heads_]
+        self.classes_ = _classes_of(self.heads_)
         return self
 
     # ------------------------------------------------------------------ predict
@@ -554,16 +557,8 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         return {
             "estimator": type(self).__name__,
             "params": copy.deepcopy(self.get_params(deep=False)),
-            "raw_input_shape": (
-                {k: list(v) for k, v in self.raw_input_shape_.items()}
-                if isinstance(self.raw_input_shape_, dict)
-                else list(self.raw_input_shape_)
-            ),
-            "input_shape": (
-                {k: list(v) for k, v in self.input_shape_.items()}
-                if isinstance(self.input_shape_, dict)
-                else list(self.input_shape_)
-            ),
+            "raw_input_shape": _shape_as_lists(self.raw_input_shape_),
+            "input_shape": _shape_as_lists(self.input_shape_),
             "heads": [h.to_dict() for h in self.heads_],
             "y_ndim": self.y_ndim_,
             "preprocessing": {"scale_input": bool(self.scale_input)},
@@ -577,6 +572,18 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         tags.target_tags.single_output = True
         tags.target_tags.multi_output = True
         return tags
+
+
+def _classes_of(heads: list[HeadSpec]):
+    """``classes_``: one array for a single softmax head, else one array per head."""
+    if len(heads) == 1 and heads[0].kind == "multiclass":
+        return np.asarray(heads[0].classes)
+    return [np.asarray(h.classes) for h in heads]
+
+
+def _shape_as_lists(shape):
+    """A case shape (a tuple, or a dict of tuples for dict inputs) as JSON-able lists."""
+    return {k: list(v) for k, v in shape.items()} if isinstance(shape, dict) else list(shape)
 
 
 def _tidy(labels: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ import torch
 
 from ...utils import to_jsonable, write_json
 from ...utils._sysinfo import sys_info
-from ._engine import BaseTorchClassifier, HeadSpec, _StandardizeInput, resolve_device
+from ._engine import BaseTorchClassifier, HeadSpec, _classes_of, _StandardizeInput, resolve_device
 from ._haptic_image_cnn import HapticImageCNNClassifier
 from ._multitask import MultitaskClassifier
 from ._nico import NicoCNNClassifier, NicoLSTMClassifier, NicoMLPClassifier
@@ -151,10 +151,7 @@ def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> BaseTorchClassi
     est.device_ = resolve_device(device)
     if "tasks" in config:
         est.tasks_ = [tuple(t) for t in config["tasks"]]
-    if len(est.heads_) == 1 and est.heads_[0].kind == "multiclass":
-        est.classes_ = np.asarray(est.heads_[0].classes)
-    else:
-        est.classes_ = [np.asarray(h.classes) for h in est.heads_]
+    est.classes_ = _classes_of(est.heads_)
     return est
 
 

@@ -127,29 +127,7 @@ class HapticImageCNNClassifier(BaseTorchClassifier):
         random_state=None,
         verbose=0,
     ):
-        self.filters = filters
-        self.kernels = kernels
-        self.pool = pool
-        self.n_hidden = n_hidden
-        self.dropout = dropout
-        self.category_from_heads = category_from_heads
-        self.max_epochs = max_epochs
-        self.batch_size = batch_size
-        self.optimizer = optimizer
-        self.lr = lr
-        self.momentum = momentum
-        self.lr_policy = lr_policy
-        self.lr_gamma = lr_gamma
-        self.lr_power = lr_power
-        self.weight_decay = weight_decay
-        self.patience = patience
-        self.validation_fraction = validation_fraction
-        self.scale_input = scale_input
-        self.classes = classes
-        self.device = device
-        self.checkpoint_dir = checkpoint_dir
-        self.random_state = random_state
-        self.verbose = verbose
+        self._store_params(locals())
 
     @staticmethod
     def paper_schedule() -> dict:

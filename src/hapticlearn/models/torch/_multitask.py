@@ -225,33 +225,7 @@ class MultitaskClassifier(BaseTorchClassifier):
         random_state=None,
         verbose=0,
     ):
-        self.method = method
-        self.tasks = tasks
-        self.visual = visual
-        self.pretrained = pretrained
-        self.n_hidden = n_hidden
-        self.dropout = dropout
-        self.soft_penalty = soft_penalty
-        self.tactile_channels = tactile_channels
-        self.tactile_kernels = tactile_kernels
-        self.tactile_strides = tactile_strides
-        self.max_epochs = max_epochs
-        self.batch_size = batch_size
-        self.optimizer = optimizer
-        self.lr = lr
-        self.momentum = momentum
-        self.lr_policy = lr_policy
-        self.lr_gamma = lr_gamma
-        self.lr_power = lr_power
-        self.weight_decay = weight_decay
-        self.patience = patience
-        self.validation_fraction = validation_fraction
-        self.scale_input = scale_input
-        self.classes = classes
-        self.device = device
-        self.checkpoint_dir = checkpoint_dir
-        self.random_state = random_state
-        self.verbose = verbose
+        self._store_params(locals())
 
     # ------------------------------------------------------------------ dict inputs
     @staticmethod

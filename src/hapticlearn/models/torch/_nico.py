@@ -122,13 +122,7 @@ class NicoMLP(nn.Module):
         return self.out(self.body(self.select(x)[:, :, -1]))
 
 
-class _NicoBase(BaseTorchClassifier):
-    def _set_training(self, **kwargs):
-        for name, value in kwargs.items():
-            setattr(self, name, value)
-
-
-class NicoCNNClassifier(_NicoBase):
+class NicoCNNClassifier(BaseTorchClassifier):
     """The NICO CNN of paper 003 (160 filters of 7 x 4, dense 192).
 
     Parameters
@@ -164,29 +158,7 @@ class NicoCNNClassifier(_NicoBase):
         random_state=None,
         verbose=0,
     ):
-        self.channels = channels
-        self.n_filters = n_filters
-        self.kernel_size = kernel_size
-        self.n_dense = n_dense
-        self._set_training(
-            max_epochs=max_epochs,
-            batch_size=batch_size,
-            optimizer=optimizer,
-            lr=lr,
-            momentum=momentum,
-            lr_policy=lr_policy,
-            lr_gamma=lr_gamma,
-            lr_power=lr_power,
-            weight_decay=weight_decay,
-            patience=patience,
-            validation_fraction=validation_fraction,
-            scale_input=scale_input,
-            classes=classes,
-            device=device,
-            checkpoint_dir=checkpoint_dir,
-            random_state=random_state,
-            verbose=verbose,
-        )
+        self._store_params(locals())
 
     def _build_module(self, input_shape, n_outputs):
         return NicoCNN(
@@ -199,7 +171,7 @@ class NicoCNNClassifier(_NicoBase):
         )
 
 
-class NicoLSTMClassifier(_NicoBase):
+class NicoLSTMClassifier(BaseTorchClassifier):
     """The NICO LSTM of paper 003 (52 units, dropout 0.5)."""
 
     def __init__(
@@ -226,34 +198,13 @@ class NicoLSTMClassifier(_NicoBase):
         random_state=None,
         verbose=0,
     ):
-        self.channels = channels
-        self.n_units = n_units
-        self.dropout = dropout
-        self._set_training(
-            max_epochs=max_epochs,
-            batch_size=batch_size,
-            optimizer=optimizer,
-            lr=lr,
-            momentum=momentum,
-            lr_policy=lr_policy,
-            lr_gamma=lr_gamma,
-            lr_power=lr_power,
-            weight_decay=weight_decay,
-            patience=patience,
-            validation_fraction=validation_fraction,
-            scale_input=scale_input,
-            classes=classes,
-            device=device,
-            checkpoint_dir=checkpoint_dir,
-            random_state=random_state,
-            verbose=verbose,
-        )
+        self._store_params(locals())
 
     def _build_module(self, input_shape, n_outputs):
         return NicoLSTM(input_shape, n_outputs, channels=self.channels, n_units=self.n_units, dropout=self.dropout)
 
 
-class NicoMLPClassifier(_NicoBase):
+class NicoMLPClassifier(BaseTorchClassifier):
     """The NICO MLP of paper 003 on the last time step (644 and 358 units, dropout 0.62 and 0.017)."""
 
     def __init__(
@@ -280,28 +231,7 @@ class NicoMLPClassifier(_NicoBase):
         random_state=None,
         verbose=0,
     ):
-        self.channels = channels
-        self.n_units = n_units
-        self.dropout = dropout
-        self._set_training(
-            max_epochs=max_epochs,
-            batch_size=batch_size,
-            optimizer=optimizer,
-            lr=lr,
-            momentum=momentum,
-            lr_policy=lr_policy,
-            lr_gamma=lr_gamma,
-            lr_power=lr_power,
-            weight_decay=weight_decay,
-            patience=patience,
-            validation_fraction=validation_fraction,
-            scale_input=scale_input,
-            classes=classes,
-            device=device,
-            checkpoint_dir=checkpoint_dir,
-            random_state=random_state,
-            verbose=verbose,
-        )
+        self._store_params(locals())
 
     def _build_module(self, input_shape, n_outputs):
         return NicoMLP(

@@ -110,27 +110,7 @@ class TactileCNNClassifier(BaseTorchClassifier):
         random_state=None,
         verbose=0,
     ):
-        self.channels = channels
-        self.kernels = kernels
-        self.strides = strides
-        self.dropout = dropout
-        self.max_epochs = max_epochs
-        self.batch_size = batch_size
-        self.optimizer = optimizer
-        self.lr = lr
-        self.momentum = momentum
-        self.lr_policy = lr_policy
-        self.lr_gamma = lr_gamma
-        self.lr_power = lr_power
-        self.weight_decay = weight_decay
-        self.patience = patience
-        self.validation_fraction = validation_fraction
-        self.scale_input = scale_input
-        self.classes = classes
-        self.device = device
-        self.checkpoint_dir = checkpoint_dir
-        self.random_state = random_state
-        self.verbose = verbose
+        self._store_params(locals())
 
     def _build_module(self, input_shape, n_outputs):
         return TactileCNN(

@@ -131,28 +131,7 @@ class VisualClassifier(BaseTorchClassifier):
         random_state=None,
         verbose=0,
     ):
-        self.backbone = backbone
-        self.pretrained = pretrained
-        self.freeze_backbone = freeze_backbone
-        self.dropout = dropout
-        self.augmentation = augmentation
-        self.max_epochs = max_epochs
-        self.batch_size = batch_size
-        self.optimizer = optimizer
-        self.lr = lr
-        self.momentum = momentum
-        self.lr_policy = lr_policy
-        self.lr_gamma = lr_gamma
-        self.lr_power = lr_power
-        self.weight_decay = weight_decay
-        self.patience = patience
-        self.validation_fraction = validation_fraction
-        self.scale_input = scale_input
-        self.classes = classes
-        self.device = device
-        self.checkpoint_dir = checkpoint_dir
-        self.random_state = random_state
-        self.verbose = verbose
+        self._store_params(locals())
 
     # ------------------------------------------------------------------ augmentation (issue 5)
     def _start_fit(self, X) -> None:
