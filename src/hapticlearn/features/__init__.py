@@ -1,19 +1,27 @@
-"""Feature extractors: scikit-learn transformers from TrialSets (or 3-D arrays) to feature tables."""
+"""Feature extractors: scikit-learn transformers from TrialSets (or 3-D arrays) to feature tables.
 
-from ._statistics import ChannelStatistics
+Tactile: :class:`ChannelStatistics`, the PHAC-1 static features (:class:`PHACStaticFeatures`, paper 004),
+MiniRocket/MultiRocket (:class:`RocketFeatures`). Optical-tactile and visual: Zernike moments (paper
+002), bag of visual words, colour histograms, EfficientNet-Lite0 embeddings.
+"""
 
-__all__ = ["ChannelStatistics"]
-
-# -- tactile features (issue 5) --
+from ._bovw import BagOfVisualWords
+from ._color import ColourHistogram
 from ._phac_static import PENN_STATIC_NAMES, PHACStaticFeatures, penn_static_features
+from ._pretrained import EfficientNetEmbedding
 from ._rocket import RocketFeatures
+from ._statistics import ChannelStatistics
+from ._zernike import ZernikeMoments, zernike_pca
 
-__all__ += ["PENN_STATIC_NAMES", "PHACStaticFeatures", "RocketFeatures", "penn_static_features"]
-
-# -- vision and optical-tactile features (issue 5) --
-from ._bovw import BagOfVisualWords  # noqa: E402
-from ._color import ColourHistogram  # noqa: E402
-from ._pretrained import EfficientNetEmbedding  # noqa: E402
-from ._zernike import ZernikeMoments, zernike_pca  # noqa: E402
-
-__all__ += ["BagOfVisualWords", "ColourHistogram", "EfficientNetEmbedding", "ZernikeMoments", "zernike_pca"]
+__all__ = [
+    "BagOfVisualWords",
+    "ChannelStatistics",
+    "ColourHistogram",
+    "EfficientNetEmbedding",
+    "PENN_STATIC_NAMES",
+    "PHACStaticFeatures",
+    "RocketFeatures",
+    "ZernikeMoments",
+    "penn_static_features",
+    "zernike_pca",
+]

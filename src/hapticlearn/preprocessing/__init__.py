@@ -1,9 +1,12 @@
-"""Preprocessing transformers: tactile signals (baseline, normalisation, PCA, PAC, resampling,
-haptic images) and images (resizing, augmentation, blotting)."""
+"""Preprocessing transformers.
 
-__all__: list[str] = []
+Tactile signals (papers 000, 001, 003, 004): baseline zeroing, normalisation, electrode PCA, PAC
+handling, resampling and trimming, sub-sampling augmentation, haptic images, NICO force norm.
+Images (papers 000, 002): greyscale, resizing, centre crop, augmentation, blotting.
+"""
 
-# -- tactile (issue 5) --
+from ._image_input import collect_images, image_keys
+from ._images import Blot, CentreCrop, Greyscale, ImageAugmentation, ImageResize, blot_mask
 from ._tactile_augment import SubsampleAugmenter, subsample_augment
 from ._tactile_channels import FingerConcatenation, ForceNorm
 from ._tactile_images import HAPTIC_IMAGE_LAYOUTS, HapticImage
@@ -12,29 +15,30 @@ from ._tactile_pca import ElectrodePCA
 from ._tactile_resample import FixedLengthResampler, TrimCompress, resample_signal, subsample_to
 from ._tactile_scaling import BaselineZeroing, SignalMinMaxScaler, SignalStandardScaler
 
-__all__ += [
+__all__ = [
     "BaselineZeroing",
+    "Blot",
+    "CentreCrop",
     "ElectrodePCA",
     "FingerConcatenation",
     "FixedLengthResampler",
     "ForceNorm",
+    "Greyscale",
     "HAPTIC_IMAGE_LAYOUTS",
     "HapticImage",
+    "ImageAugmentation",
+    "ImageResize",
     "PACDownsampler",
     "PACStableCrop",
     "SignalMinMaxScaler",
     "SignalStandardScaler",
     "SubsampleAugmenter",
     "TrimCompress",
+    "blot_mask",
+    "collect_images",
+    "image_keys",
     "resample_signal",
     "subsample_augment",
     "subsample_to",
     "unroll_pac",
 ]
-
-# -- images (issue 5) --
-from ._image_input import collect_images, image_keys  # noqa: E402
-from ._images import Blot, CentreCrop, Greyscale, ImageAugmentation, ImageResize, blot_mask  # noqa: E402
-
-__all__ += ["Blot", "CentreCrop", "Greyscale", "ImageAugmentation", "ImageResize"]
-__all__ += ["blot_mask", "collect_images", "image_keys"]
