@@ -189,7 +189,8 @@ class MultitaskClassifier(BaseTorchClassifier):
     ``X`` is the tactile array ``(n_cases, n_channels, n_timepoints)`` or a dict
     ``{"tactile": array, "image": (n_cases, 3, height, width)}`` of paired cases. ``y`` is always the merged
     multi-hot matrix, and ``predict`` returns the same layout for every method (the category block of the
-    non-MMM methods is the one-hot of the argmax), so that exact-match accuracy (``score``) compares alike.
+    non-MMM methods is the one-hot of the argmax), so that exact-match accuracy (``score``) compares alike;
+    ``predict_proba`` has that layout too (sigmoid per label, softmax over a one-hot task's block).
     Dict inputs work in ``fit``/``predict`` and in a ``Pipeline``; scikit-learn's ``cross_validate`` needs
     array ``X``, so split dict inputs by index yourself.
     """
@@ -328,15 +329,7 @@ class MultitaskClassifier(BaseTorchClassifier):
             },
         )
 
-    # ------------------------------------------------------------------ predict
-    def predict_proba(self, X) -> np.ndarray:
-        """Per-label probabilities in the merged layout: sigmoid, or softmax over a one-hot task's block."""
-        return self._proba_from_logits(self.decision_function(X))
-
-    def predict(self, X) -> np.ndarray:
-        """Merged multi-hot labels: logits > 0, or the one-hot argmax of a multiclass task's block."""
-        return self._predict_from_logits(self.decision_function(X))
-
+    # ------------------------------------------------------------------ predict (merged layout)
     def _proba_from_logits(self, logits: np.ndarray) -> np.ndarray:
         out = 1.0 / (1.0 + np.exp(-logits))
         start = 0
