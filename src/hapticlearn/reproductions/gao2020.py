@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from sklearn.base import clone
 
-from ..evaluation import LeaveOneObjectOut, WithinObjectTrialSplit, score_single
+from ..evaluation import LeaveOneObjectOut, WithinObjectTrialSplit, score_single, split_manifest
 from ..features import ChannelStatistics
 from ..models import make_classifier
 from ..utils import logger, progress, run_record, write_json
@@ -45,9 +45,9 @@ def _load(data, fast: bool):
     return load_biotac_slide(data.parent if data.name == DATASET else data, trials=trials)
 
 
-def _evaluate(model, X, y, groups, splitter, classes, desc: str) -> dict[str, Any]:
+def _evaluate(model, X, y, splits, classes, desc: str) -> dict[str, Any]:
     folds, preds, trues = [], [], []
-    for train, test in progress(list(splitter.split(X, y, groups)), desc=desc):
+    for train, test in progress(splits, desc=desc):
         fitted = clone(model).fit(X[train], y[train])
         pred = fitted.predict(X[test])
         folds.append(float(np.mean(pred == y[test])))
@@ -116,9 +116,11 @@ def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = Fal
             "chance": float(np.max(np.unique(y, return_counts=True)[1]) / len(y)),
             "pipelines": {},
         }
+        splits = list(splitter.split(X_static, y, groups))  # the same folds for every pipeline
+        entry["split_manifest"] = split_manifest(splitter, groups=groups, folds=splits)
         for name, (model, X) in pipelines.items():
             t1 = time.perf_counter()
-            res = _evaluate(model, X, y, groups, splitter, classes, desc=f"{task}/{name}")
+            res = _evaluate(model, X, y, splits, classes, desc=f"{task}/{name}")
             res["wall_s"] = round(time.perf_counter() - t1, 2)
             entry["pipelines"][name] = res
             logger.info("gao2020 %s/%s: accuracy %.3f", task, name, res["mean_accuracy"])

@@ -62,6 +62,7 @@ def test_material_split_is_flagged_within_object(fast_results, fast_trials):
     assert "impossible" in res["note"] and "within-object" in res["summary"]["note"]
     # what the run's splitter does on this data: every material on both sides, 2 of its 8 trials in test
     manifest = split_manifest(WithinObjectTrialSplit((1, 4), n_repeats=1, random_state=0), groups=fast_trials.groups)
+    assert fast_results[2]["tasks"]["material"]["split_manifest"] == manifest  # the results file records its folds
     assert len(manifest) == 1 and len(manifest[0]["straddling_objects"]) == N_MATERIALS
     assert manifest[0]["n_test"] == 2 * N_MATERIALS
     for name, pipe in material["pipelines"].items():
@@ -82,6 +83,7 @@ def test_roughness_split_is_object_disjoint(fast_results, fast_trials):
     assert rough["chance"] == pytest.approx(ROUGHNESS_TRIALS["smooth"] / (N_MATERIALS * N_FAST_TRIALS))
     # the manifest of the splitter the run names, on the very trials it loaded: no material on both sides
     manifest = split_manifest(LeaveOneObjectOut(), groups=fast_trials.groups)
+    assert fast_results[2]["tasks"]["roughness"]["split_manifest"] == manifest
     assert len(manifest) == N_MATERIALS
     assert sorted(m["test_objects"][0] for m in manifest) == sorted(fast_trials.objects.index.astype(str))
     for fold in manifest:
