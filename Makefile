@@ -12,7 +12,7 @@ $(BIN)/python:
 # `make demo`: core install only (no torch), then the end-to-end demo on built-in synthetic data.
 demo: $(BIN)/python
 	$(PIP) install --quiet -e ".[plot]"
-	$(BIN)/hapticlearn demo --out demo_out --seed 0
+	$(BIN)/hapticlearn demo --out demo_out --seed 0 --overwrite
 
 # `make test`: every extra, then the whole suite (real-data tests run where ../shared/datasets exists).
 test: $(BIN)/python

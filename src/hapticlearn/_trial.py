@@ -90,18 +90,22 @@ class Signal:
 
     @property
     def is_loaded(self) -> bool:
+        """Whether the samples are in memory (``False`` for a lazy array not yet read)."""
         return isinstance(self._data, np.ndarray)
 
     @property
     def shape(self) -> tuple[int, int]:
+        """``(n_channels, n_samples)``, known without reading lazy data."""
         return tuple(self._data.shape)  # type: ignore[return-value]
 
     @property
     def n_channels(self) -> int:
+        """Number of channels."""
         return self.shape[0]
 
     @property
     def n_samples(self) -> int:
+        """Number of samples per channel."""
         return self.shape[1]
 
     @property

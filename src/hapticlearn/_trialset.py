@@ -32,6 +32,28 @@ def _resample_linear(x: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.interp(new, old, row) for row in x])
 
 
+def _merge_tables(tables: list[pd.DataFrame], what: str) -> pd.DataFrame:
+    """Stack per-object tables into one row per object; where an object appears twice its values must agree.
+
+    A value missing in one table is taken from another, so joining sets labelled with different
+    columns loses nothing; two different values for one object and column are an error.
+    """
+    merged = pd.concat(tables)
+    if not merged.index.has_duplicates:
+        return merged
+    grouped = merged.groupby(level=0, sort=False)
+    n_values = grouped.nunique(dropna=True)
+    conflicts = n_values[(n_values > 1).any(axis=1)]
+    if len(conflicts):
+        obj = conflicts.index[0]
+        columns = [c for c in conflicts.columns if conflicts.loc[obj, c] > 1]
+        raise ValueError(
+            f"{what}: object {obj!r} has different values of {columns} in the TrialSets being joined"
+            f" ({len(conflicts)} objects disagree)"
+        )
+    return grouped.first().reindex(columns=merged.columns)
+
+
 class TrialSet:
     """An ordered collection of :class:`Trial` with metadata and object-level labels.
 
@@ -120,12 +142,20 @@ class TrialSet:
         table.index = table.index.astype(str)
         table.index.name = "object_id"
         table.columns = [str(c) for c in table.columns]
+        if table.index.has_duplicates:
+            dup = table.index[table.index.duplicated()].unique().tolist()
+            raise ValueError(f"multilabel task {task!r}: duplicate object ids {dup[:10]}")
         unknown = table.index.difference(pd.Index(present))
         if len(unknown):
             raise ValueError(f"multilabel task {task!r}: labels for unknown objects {sorted(unknown)[:10]}")
-        values = table.to_numpy()
-        if not np.isin(values, (0, 1)).all():
-            raise ValueError(f"multilabel task {task!r}: values must be 0 or 1")
+        bad = ~table.isin((0, 1))
+        if bad.to_numpy().any():
+            obj, label = next((o, c) for o, row in bad.iterrows() for c in bad.columns if row[c])
+            value = table.loc[obj, label]
+            value = value.item() if isinstance(value, np.generic) else value
+            raise ValueError(
+                f"multilabel task {task!r}: values must be 0 or 1, got {value!r} for object {obj!r}, label {label!r}"
+            )
         return table.astype(np.int8).loc[[o for o in present if o in table.index]]
 
     # -- sizes and tables -------------------------------------------------------------------
@@ -139,14 +169,17 @@ class TrialSet:
 
     @property
     def n_objects(self) -> int:
+        """Number of distinct objects explored by the trials."""
         return len(self.objects)
 
     @property
     def trials(self) -> list[Trial]:
+        """The trials, in order (a new list; the trials themselves are shared)."""
         return list(self._trials)
 
     @property
     def trial_ids(self) -> np.ndarray:
+        """Id of every trial, in order (object array)."""
         return np.array([t.trial_id for t in self._trials], dtype=object)
 
     @property
@@ -233,7 +266,10 @@ class TrialSet:
             mask = table.eval(expr)
         except Exception as err:
             raise ValueError(f"cannot evaluate query {expr!r} on columns {list(table.columns)}: {err}") from err
-        return self[np.asarray(mask, dtype=bool)]
+        mask = np.asarray(mask)
+        if mask.dtype != bool or mask.shape != (len(self),):
+            raise ValueError(f"query {expr!r} must give one True/False per trial, got {mask.dtype} values")
+        return self[mask]
 
     def split(self, by: str = "object_id") -> dict[Any, TrialSet]:
         """Split into one TrialSet per value of a metadata or object column (braindecode's ``split``)."""
@@ -244,11 +280,22 @@ class TrialSet:
             values = self.objects[by].reindex(table["object_id"]).to_numpy()
         else:
             values = table[by].to_numpy()
-        return {v: self[np.flatnonzero(values == v)] for v in dict.fromkeys(values)}
+        codes, uniques = pd.factorize(values, use_na_sentinel=True)
+        if (codes < 0).any():
+            bad = table["trial_id"].to_numpy()[codes < 0].tolist()
+            raise ValueError(f"split by {by!r}: {len(bad)} trials have no value (first: {bad[:5]})")
+        return {v: self[np.flatnonzero(codes == k)] for k, v in enumerate(uniques)}
 
     def copy(self) -> TrialSet:
         """A copy whose tables can be changed without touching this one (signals are shared)."""
-        return _copy.copy(self)
+        new = _copy.copy(self)
+        new._trials = list(self._trials)
+        new.objects = self.objects.copy()
+        new.multilabels = {k: v.copy() for k, v in self.multilabels.items()}
+        new.object_images = {o: dict(v) for o, v in self.object_images.items()}
+        new.provenance = dict(self.provenance)
+        new._metadata = None
+        return new
 
     def load(self) -> TrialSet:
         """Read every lazy signal and image into memory; returns a new TrialSet."""
@@ -265,16 +312,18 @@ class TrialSet:
         """Join TrialSets; object tables and multilabel tables are merged (they must agree)."""
         if not trialsets:
             raise ValueError("nothing to concatenate")
-        objects = pd.concat([ts.objects for ts in trialsets])
-        objects = objects[~objects.index.duplicated()]
+        objects = _merge_tables([ts.objects for ts in trialsets], "objects table")
         tasks = dict.fromkeys(t for ts in trialsets for t in ts.multilabels)
-        multilabels = {}
-        for task in tasks:
-            table = pd.concat([ts.multilabels[task] for ts in trialsets if task in ts.multilabels])
-            multilabels[task] = table[~table.index.duplicated()]
+        multilabels = {
+            task: _merge_tables(
+                [ts.multilabels[task] for ts in trialsets if task in ts.multilabels], f"multilabel task {task!r}"
+            )
+            for task in tasks
+        }
         images: dict[str, dict] = {}
         for ts in trialsets:
-            images.update(ts.object_images)
+            for obj, views in ts.object_images.items():
+                images.setdefault(obj, {}).update(views)
         return cls(
             [t for ts in trialsets for t in ts],
             objects=objects,
@@ -484,6 +533,8 @@ class TrialSet:
         """
         n = len(object_ids)
         trial_ids = list(trial_ids) if trial_ids is not None else [f"trial{i:05d}" for i in range(n)]
+        if len(trial_ids) != n:
+            raise ValueError(f"{len(trial_ids)} trial_ids for {n} object_ids; give one per trial")
         signals: list[dict[str, dict[str, Signal]]] = [{} for _ in range(n)]
         for key, arr in arrays.items():
             if key.count("/") != 1:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Any
@@ -16,7 +15,7 @@ from sklearn.preprocessing import StandardScaler
 from .evaluation import object_train_test_split
 from .features import ChannelStatistics
 from .sim import simulate
-from .utils import logger, sys_info
+from .utils import logger, sys_info, write_json
 
 __all__ = ["run_demo"]
 
@@ -75,9 +74,7 @@ def run_demo(
     }
     report["figure"] = _plot_confusion(cm, classes, out / "confusion_matrix.png")
     report["wall_time_s"] = round(time.perf_counter() - start, 3)
-    tmp = report_path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(report, indent=2))
-    tmp.replace(report_path)
+    write_json(report_path, report, overwrite=overwrite)
     return report
 
 

@@ -81,7 +81,7 @@ def register(app: typer.Typer) -> None:
             "demo_out"
         ),
         seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
-        overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = True,
+        overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = False,
     ) -> None:
         """Run the end-to-end demo: synthetic corpus → features → classifier → objects held out."""
         from ..demo import run_demo

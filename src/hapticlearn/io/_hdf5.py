@@ -55,15 +55,44 @@ def _close_handle(path: str) -> None:
             f.close()
 
 
+def _file_stamp(path: str) -> tuple[int, int, int]:
+    """Inode, modification time and size: they change when the file is rewritten or replaced."""
+    st = os.stat(path)
+    return (st.st_ino, st.st_mtime_ns, st.st_size)
+
+
 class H5LazyArray:
-    """An array in a hapticlearn HDF5 file, read when ``load()`` is called (picklable: path + name)."""
+    """An array in a hapticlearn HDF5 file, read when ``load()`` is called (picklable: path + name).
 
-    __slots__ = ("path", "name", "shape", "dtype", "where")
+    ``stamp`` (from the file when it was opened) lets :meth:`load` refuse to read from a file that
+    has since been rewritten, instead of silently returning another trial's samples.
+    """
 
-    def __init__(self, path: str, name: str, shape: tuple[int, ...], dtype: np.dtype, where: str) -> None:
+    __slots__ = ("path", "name", "shape", "dtype", "where", "stamp")
+
+    def __init__(
+        self,
+        path: str,
+        name: str,
+        shape: tuple[int, ...],
+        dtype: np.dtype,
+        where: str,
+        stamp: tuple[int, int, int] | None = None,
+    ) -> None:
         self.path, self.name, self.shape, self.dtype, self.where = path, name, tuple(shape), dtype, where
+        self.stamp = stamp
 
     def load(self) -> np.ndarray:
+        """Read the array from the file, refusing NaN/inf samples and a file changed since it was opened."""
+        if self.stamp is not None:
+            try:
+                changed = _file_stamp(self.path) != tuple(self.stamp)
+            except FileNotFoundError:
+                raise FormatError(f"{self.path}: {self.where}: the file was removed after it was opened") from None
+            if changed:
+                raise FormatError(
+                    f"{self.path}: {self.where}: the file changed after it was opened with preload=False; read it again"
+                )
         data = _handle(self.path)[self.name][()]
         if data.dtype.kind == "f" and not np.isfinite(data).all():
             raise FormatError(f"{self.path}: {self.where} contains NaN or inf samples")
@@ -188,7 +217,9 @@ def write_trialset(
                 g.attrs["object_id"] = obj
                 g.attrs["views"] = json.dumps(list(views))
                 for view, img in views.items():
-                    g.create_dataset(view, data=_materialise(img), compression=compression)
+                    data = _materialise(img)
+                    _check_finite(data, f"object {obj!r}, image {view!r}")
+                    g.create_dataset(view, data=data, compression=compression)
         _close_handle(str(path.resolve()))
         publish_atomically(tmp, path)
     except BaseException:
@@ -205,9 +236,26 @@ def _attr(node: h5py.HLObject, key: str, where: str) -> Any:
     return value.decode() if isinstance(value, bytes) else value
 
 
-def _array(ds: h5py.Dataset, preload: bool, path: str, where: str) -> np.ndarray | H5LazyArray:
+def _json_attr(node: h5py.HLObject, key: str, where: str) -> Any:
+    """A JSON-encoded attribute, decoded; bad JSON is a :class:`FormatError` naming the field."""
+    try:
+        return json.loads(_attr(node, key, where))
+    except (TypeError, ValueError) as err:
+        raise FormatError(f"{where}: attribute {key!r} is not valid JSON ({err})") from None
+
+
+def _child(group: h5py.Group, name: str, where: str) -> Any:
+    """``group[name]``, or a :class:`FormatError` naming the missing field."""
+    if name not in group:
+        raise FormatError(f"{where}: missing {name!r}")
+    return group[name]
+
+
+def _array(
+    ds: h5py.Dataset, preload: bool, path: str, where: str, stamp: tuple[int, int, int] | None = None
+) -> np.ndarray | H5LazyArray:
     if not preload:
-        return H5LazyArray(path, ds.name, ds.shape, ds.dtype, where)
+        return H5LazyArray(path, ds.name, ds.shape, ds.dtype, where, stamp)
     data = ds[()]
     if data.dtype.kind == "f" and not np.isfinite(data).all():
         raise FormatError(f"{path}: {where} contains NaN or inf samples")
@@ -231,6 +279,7 @@ def read_trialset(fname: str | Path, *, preload: bool = True) -> TrialSet:
         raise FormatError(f"{path}: not an HDF5 file ({err})") from None
     with f:
         where = str(path)
+        stamp = _file_stamp(spath) if not preload else None
         if _attr(f, "format", where) != FORMAT_NAME:
             raise FormatError(f"{path}: format is {f.attrs['format']!r}, expected {FORMAT_NAME!r}")
         version = int(_attr(f, "schema_version", where))
@@ -248,27 +297,28 @@ def read_trialset(fname: str | Path, *, preload: bool = True) -> TrialSet:
             trial_id = _attr(g, "trial_id", tw)
             tw = f"{path}: trial {trial_id!r}"
             object_id = _attr(g, "object_id", tw)
-            meta = json.loads(_attr(g, "meta", tw))
+            meta = _json_attr(g, "meta", tw)
             signals: dict[str, dict[str, Signal]] = {}
-            for ep in json.loads(_attr(g, "eps", tw)):
-                if ep not in g["signals"]:
+            sg = _child(g, "signals", tw)
+            for ep in _json_attr(g, "eps", tw):
+                if ep not in sg:
                     raise FormatError(f"{tw}: EP {ep!r} listed but missing")
-                eg = g["signals"][ep]
+                eg = sg[ep]
                 signals[ep] = {}
-                for mod in json.loads(_attr(eg, "modalities", f"{tw}, EP {ep!r}")):
+                for mod in _json_attr(eg, "modalities", f"{tw}, EP {ep!r}"):
                     sw = f"{tw}, EP {ep!r}, modality {mod!r}"
                     if mod not in eg:
                         raise FormatError(f"{sw}: listed but missing")
                     ds = eg[mod]
-                    ch_names = json.loads(_attr(ds, "ch_names", sw))
-                    units = json.loads(_attr(ds, "units", sw))
+                    ch_names = _json_attr(ds, "ch_names", sw)
+                    units = _json_attr(ds, "units", sw)
                     if ds.ndim != 2 or ds.shape[0] != len(ch_names) or len(units) != len(ch_names):
                         raise FormatError(
                             f"{sw}: data shape {ds.shape} does not match {len(ch_names)} channel names "
                             f"and {len(units)} units"
                         )
                     signals[ep][mod] = Signal(
-                        _array(ds, preload, spath, sw.split(": ", 1)[1]),
+                        _array(ds, preload, spath, sw.split(": ", 1)[1], stamp),
                         float(_attr(ds, "sfreq", sw)),
                         ch_names,
                         units,
@@ -276,8 +326,9 @@ def read_trialset(fname: str | Path, *, preload: bool = True) -> TrialSet:
                     )
             images = {}
             if "images" in g:
-                for name in json.loads(_attr(g["images"], "names", tw)):
-                    images[name] = _array(g["images"][name], preload, spath, f"trial {trial_id!r}, image {name!r}")
+                for name in _json_attr(g["images"], "names", tw):
+                    iw = f"trial {trial_id!r}, image {name!r}"
+                    images[name] = _array(_child(g["images"], name, f"{tw}, images"), preload, spath, iw, stamp)
             try:
                 trials.append(Trial(signals, trial_id=trial_id, object_id=object_id, images=images, meta=meta))
             except (ValueError, TypeError) as err:
@@ -286,18 +337,19 @@ def read_trialset(fname: str | Path, *, preload: bool = True) -> TrialSet:
             raise FormatError(f"{path}: {len(trials)} trials stored, header says {f.attrs['n_trials']}")
         objects = _read_table(f["objects"], f"{path}: objects")
         multilabels = {
-            task: _read_table(f["multilabels"][task], f"{path}: multilabels/{task}")
-            for task in json.loads(_attr(f["multilabels"], "tasks", f"{path}: multilabels"))
+            task: _read_table(_child(f["multilabels"], task, f"{path}: multilabels"), f"{path}: multilabels/{task}")
+            for task in _json_attr(f["multilabels"], "tasks", f"{path}: multilabels")
         }
         object_images: dict[str, dict] = {}
         for key in sorted(f["object_images"]):
             g = f["object_images"][key]
             obj = _attr(g, "object_id", f"{path}: object_images/{key}")
+            ow = f"{path}: object {obj!r} images"
             object_images[obj] = {
-                v: _array(g[v], preload, spath, f"object {obj!r}, image {v!r}")
-                for v in json.loads(_attr(g, "views", f"{path}: object {obj!r} images"))
+                v: _array(_child(g, v, ow), preload, spath, f"object {obj!r}, image {v!r}", stamp)
+                for v in _json_attr(g, "views", ow)
             }
-        provenance = json.loads(_attr(f, "provenance", where))
+        provenance = _json_attr(f, "provenance", where)
     try:
         return TrialSet(
             trials, objects=objects, multilabels=multilabels, object_images=object_images, provenance=provenance

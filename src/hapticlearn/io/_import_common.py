@@ -26,6 +26,7 @@ import pandas as pd
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
 from ..utils import logger
+from ..utils._records import publish_atomically
 
 __all__ = ["ImportValidationError", "ImportReport", "SkippedItem", "OnError"]
 
@@ -133,7 +134,7 @@ class ImportReport:
         os.close(fd)
         try:
             self.to_frame().to_csv(tmp, index=False)
-            os.replace(tmp, path)
+            publish_atomically(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise

@@ -65,7 +65,7 @@ def test_demo_writes_report_and_figure(tmp_path):
     assert not set(report["test_objects"]) & set(report.get("train_objects", []))
     assert (out / "confusion_matrix.png").stat().st_size > 1000
     assert "accuracy on" in " ".join(result.output.split())
-    refused = runner.invoke(app, ["demo", "--out", str(out), "--no-overwrite"])
+    refused = runner.invoke(app, ["demo", "--out", str(out)])  # the default never overwrites
     assert refused.exit_code == 1 and "exists" in refused.output
 
 
