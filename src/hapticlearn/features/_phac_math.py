@@ -103,6 +103,8 @@ def pac_spectrum_features(pac: np.ndarray, *, sfreq: float = 2200.0, fmax: float
     transient), one-sided spectrum smoothed once by the same kernel with a mirror extension about DC
     (the exact symmetry of a real signal's spectrum).
     """
+    if mode not in ("penn", "modern"):
+        raise ValueError(f"mode must be 'penn' or 'modern', got {mode!r}")
     x = np.asarray(pac, dtype=float)
     n = x.size
     if n < 200:

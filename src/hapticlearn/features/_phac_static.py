@@ -85,8 +85,16 @@ def penn_static_features(
     ndarray of shape (10 * n_fingers + 3 + 24,)
         Per finger blocks as in :data:`PENN_STATIC_NAMES` (fingers interleaved, f0 then f1).
     """
+    if mode not in ("penn", "modern"):
+        raise ValueError(f"mode must be 'penn' or 'modern', got {mode!r}")
+    if blind_baseline not in ("ep_mean", "zero"):
+        raise ValueError(f"blind_baseline must be 'ep_mean' or 'zero', got {blind_baseline!r}")
     n_f = len(fingers)
+    if not n_f:
+        raise ValueError("fingers must hold at least one finger's arrays")
     baselines = list(baselines) if baselines is not None else [None] * n_f
+    if len(baselines) != n_f:
+        raise ValueError(f"baselines has {len(baselines)} entries for {n_f} fingers")
     per = {k: [] for k in ("rise", "area", "max", "pac", "tac", "tdc")}
     for finger, base in zip(fingers, baselines):
         pdc, tac, tdc = (np.asarray(finger[c], dtype=float) for c in ("pdc", "tac", "tdc"))
@@ -259,7 +267,10 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
                 f"got {list(sig.ch_names)}"
             ) from None
         n = data.shape[1]
-        pac, slots = _unrolled_pac(trial.signal(ep, f"{finger}_pac"), n)
+        try:
+            pac, slots = _unrolled_pac(trial.signal(ep, f"{finger}_pac"), n)
+        except ValueError as err:
+            raise ValueError(f"trial {trial.trial_id!r}, EP {ep!r}, modality {finger + '_pac'!r}: {err}") from None
         return {
             "pdc": data[idx["PDC"]],
             "tac": data[idx["TAC"]],
@@ -296,7 +307,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
                     break
         if height is None and not self._warned_height:
             warnings.warn(
-                f"no tool-frame height (z) in EP {ep!r}: the travel column is NaN", RuntimeWarning, stacklevel=3
+                f"no tool-frame height (z) in EP {ep!r}: the travel column is NaN", RuntimeWarning, stacklevel=4
             )
             self._warned_height = True
         return sig.data[sig.ch_names.index(ap)], height
@@ -319,15 +330,18 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
                 aperture = height = None
                 if self.gripper is not None:
                     aperture, height = self._gripper_arrays(trial, ep)
-                values = penn_static_features(
-                    fingers,
-                    sfreq=sfreq,
-                    aperture=aperture,
-                    height=height,
-                    baselines=baselines,
-                    mode=self.mode,
-                    blind_baseline=self.blind_baseline,
-                )
+                try:
+                    values = penn_static_features(
+                        fingers,
+                        sfreq=sfreq,
+                        aperture=aperture,
+                        height=height,
+                        baselines=baselines,
+                        mode=self.mode,
+                        blind_baseline=self.blind_baseline,
+                    )
+                except ValueError as err:  # e.g. an EP too short for the rise window or the PAC spectrum
+                    raise ValueError(f"trial {trial.trial_id!r}, EP {ep!r}: {err}") from None
                 if self.gripper is None:
                     n_f = len(self.fingers)
                     values = np.delete(values, np.arange(10 * n_f, 10 * n_f + 3))

@@ -30,6 +30,11 @@ def _lengthen(X: np.ndarray, n: int, how: str) -> np.ndarray:
         return X
     if how == "pad":
         return np.pad(X, ((0, 0), (0, 0), (0, n - X.shape[2])), mode="edge")
+    return _interpolate(X, n)
+
+
+def _interpolate(X: np.ndarray, n: int) -> np.ndarray:
+    """Linearly resample every series of ``X`` (cases, channels, time) to ``n`` points over the same span."""
     old = np.linspace(0.0, 1.0, X.shape[2])
     new = np.linspace(0.0, 1.0, n)
     if X.shape[2] == 1:
@@ -141,8 +146,8 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
         data = self._to_array(X, self.n_timepoints_)
         if data.shape[1] != self.n_features_in_:
             raise ValueError(f"X has {data.shape[1]} channels; RocketFeatures was fitted with {self.n_features_in_}")
-        if data.shape[2] != self.n_timepoints_:
-            data = _lengthen(data, self.n_timepoints_, "resample")[:, :, : self.n_timepoints_]
+        if data.shape[2] != self.n_timepoints_:  # arrays of another length: resample (never cut the tail)
+            data = _interpolate(data, self.n_timepoints_)
         data = _lengthen(data, self.min_length, self.short)
         return np.asarray(self.rocket_.transform(data), dtype=float)
 

@@ -16,8 +16,13 @@ from ._tactile_base import check_array3d, rebuild
 __all__ = ["SubsampleAugmenter", "subsample_augment"]
 
 
-def _sub(sig: Signal, factor: int, offset: int) -> Signal:
-    return Signal(sig.data[:, offset::factor], sig.sfreq / factor, sig.ch_names, sig.units, sig.sensor)
+def _sub(sig: Signal, factor: int, offset: int, what: str) -> Signal:
+    # every copy keeps ``n // factor`` samples, as the array path does, so copies (and test cases) align
+    n = sig.n_samples // factor
+    if n < 1:
+        raise ValueError(f"{what}: {sig.n_samples} samples cannot be sub-sampled by factor {factor}")
+    data = sig.data[:, offset::factor][:, :n]
+    return Signal(data, sig.sfreq / factor, sig.ch_names, sig.units, sig.sensor)
 
 
 def subsample_augment(X, y=None, *, factor=5, offsets=None, groups=None):
@@ -34,7 +39,10 @@ def subsample_augment(X, y=None, *, factor=5, offsets=None, groups=None):
         trials, origin = [], []
         for i, t in enumerate(X):
             for o in offsets:
-                signals = {ep: {m: _sub(s, factor, o) for m, s in mods.items()} for ep, mods in t.signals.items()}
+                signals = {
+                    ep: {m: _sub(s, factor, o, f"trial {t.trial_id!r}, EP {ep!r}, {m!r}") for m, s in mods.items()}
+                    for ep, mods in t.signals.items()
+                }
                 trials.append(
                     Trial(signals, trial_id=f"{t.trial_id}#{o}", object_id=t.object_id, meta={**t.meta, "offset": o})
                 )

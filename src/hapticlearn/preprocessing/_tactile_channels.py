@@ -85,6 +85,7 @@ class FingerConcatenation(TransformerMixin, BaseEstimator):
     Paper 000 concatenates the left and right NumaTac's PDC and PAC into one ``4 × 300`` input;
     PHAC-2 pipelines do the same with two BioTacs. Channel names get the finger as a prefix
     (``biotac0:PDC``); every merged signal must share a sampling rate and length within a trial.
+    An EP that lacks one of the fingers is left as it is.
 
     Parameters
     ----------
@@ -115,8 +116,10 @@ class FingerConcatenation(TransformerMixin, BaseEstimator):
         for t in X:
             signals = {}
             for ep, mods in t.signals.items():
-                signals[ep] = {m: s for m, s in mods.items() if self.keep or m not in self.fingers}
-                if all(f in mods for f in self.fingers):
+                merge = all(f in mods for f in self.fingers)
+                # an EP that lacks one of the fingers keeps what it has rather than losing it silently
+                signals[ep] = {m: s for m, s in mods.items() if self.keep or not merge or m not in self.fingers}
+                if merge:
                     parts = [mods[f] for f in self.fingers]
                     if len({(p.sfreq, p.n_samples) for p in parts}) != 1:
                         raise ValueError(f"trial {t.trial_id!r}, EP {ep!r}: fingers differ in rate or length")

@@ -50,7 +50,7 @@ def subsample_to(data: np.ndarray, n_timepoints: int, offset: int = 0) -> np.nda
     if n < n_timepoints:
         raise ValueError(f"cannot sub-sample {n} samples to {n_timepoints}")
     step = n // n_timepoints
-    if offset >= step and step > 0 and offset + step * (n_timepoints - 1) >= n:
+    if offset < 0 or offset + step * (n_timepoints - 1) >= n:
         raise ValueError(f"offset {offset} too large for {n} samples at step {step}")
     return data[..., offset + step * np.arange(n_timepoints)]
 

@@ -11,8 +11,11 @@ from sklearn.base import clone
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
+from hapticlearn import TrialSet
+from hapticlearn._trial import Signal, Trial
 from hapticlearn.features import PENN_STATIC_NAMES, PHACStaticFeatures
 from hapticlearn.features import _phac_math as pm
+from hapticlearn.features._phac_static import penn_static_features
 from hapticlearn.sim import make_demo_trials
 
 
@@ -141,6 +144,41 @@ def test_bad_input_errors(demo):
         PHACStaticFeatures(eps=["slide"], gripper=None).fit(demo).transform(demo)
     with pytest.raises(Exception, match="mode"):
         PHACStaticFeatures(mode="fast").fit(demo)
+
+
+def test_plain_array_entry_point_rejects_bad_arguments(demo):
+    # regression: a short ``baselines`` list silently dropped fingers, and a misspelt mode ran "modern"
+    fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None).fit(demo)
+    arrays, _ = fx._finger_arrays(demo[0], "slide", "biotac0")
+    base = {"pdc": 0.0, "tac": 0.0, "tdc": 0.0, "electrodes": np.zeros(19), "pac": np.zeros(22)}
+    with pytest.raises(ValueError, match="1 entries for 2 fingers"):
+        penn_static_features([arrays, arrays], baselines=[base])
+    with pytest.raises(ValueError, match="mode"):
+        penn_static_features([arrays], mode="Penn")
+    with pytest.raises(ValueError, match="blind_baseline"):
+        penn_static_features([arrays], blind_baseline="mean")
+    with pytest.raises(ValueError, match="mode"):
+        pm.pac_spectrum_features(np.zeros(400), mode="moden")
+
+
+def test_pac_error_names_trial_ep_and_modality(demo):
+    trial = demo[0]
+    sig = trial.signal("slide", "biotac0_pac")
+    short = Signal(sig.data[:, :-7], sig.sfreq, sig.ch_names, sig.units, sig.sensor)
+    signals = {ep: dict(mods) for ep, mods in trial.signals.items()}
+    signals["slide"]["biotac0_pac"] = short
+    bad = TrialSet([Trial(signals, trial_id=trial.trial_id, object_id=trial.object_id)])
+    fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None).fit(bad)
+    with pytest.raises(ValueError, match=f"trial {trial.trial_id!r}, EP 'slide', modality 'biotac0_pac'"):
+        fx.transform(bad)
+    cut = {
+        ep: {m: Signal(s.data[:, : s.n_samples // 10], s.sfreq, s.ch_names) for m, s in mods.items()}
+        for ep, mods in trial.signals.items()
+    }  # 30 frames: too short for Penn's 50-point rise window
+    short_ep = TrialSet([Trial(cut, trial_id=trial.trial_id, object_id=trial.object_id)])
+    penn = PHACStaticFeatures(mode="penn", eps=["slide"], fingers=("biotac0",), gripper=None).fit(short_ep)
+    with pytest.raises(ValueError, match=f"trial {trial.trial_id!r}, EP 'slide': penn PDC rise needs at least 50"):
+        penn.transform(short_ep)
 
 
 def test_baseline_ep_is_used_and_excluded(demo):

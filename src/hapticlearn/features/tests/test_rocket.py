@@ -42,3 +42,15 @@ def test_fit_depends_on_training_cases_only():
     assert not np.allclose(sub.transform(X[4:]), full.transform(X[4:]))  # biases come from the fit cases
     with pytest.raises(ValueError, match="channels"):
         full.transform(rng.normal(size=(2, 3, 30)))
+
+
+def test_arrays_of_another_length_are_resampled_not_cut():
+    # regression: a test array longer than the training length used to lose its tail
+    rng = np.random.default_rng(2)
+    X = np.cumsum(rng.normal(size=(6, 1, 20)), axis=2)
+    rf = RocketFeatures(n_kernels=84, random_state=0).fit(X)
+    fine = np.linspace(0.0, 1.0, 40)
+    long = np.stack([[np.interp(fine, np.linspace(0.0, 1.0, 20), case[0])] for case in X])
+    back = np.stack([[np.interp(np.linspace(0.0, 1.0, 20), fine, case[0])] for case in long])
+    np.testing.assert_allclose(rf.transform(long), rf.transform(back))
+    assert not np.allclose(rf.transform(long), rf.transform(long[:, :, :20]))

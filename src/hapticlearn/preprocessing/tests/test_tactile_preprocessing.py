@@ -198,6 +198,11 @@ def test_subsample_to_golden():
     np.testing.assert_array_equal(subsample_to(np.arange(10), 3), [0, 3, 6])
     with pytest.raises(ValueError, match="cannot sub-sample"):
         subsample_to(np.arange(2), 3)
+    np.testing.assert_array_equal(subsample_to(np.arange(10), 3, offset=3), [3, 6, 9])
+    with pytest.raises(ValueError, match="offset 4"):
+        subsample_to(np.arange(10), 3, offset=4)
+    with pytest.raises(ValueError, match="offset -1"):  # regression: used to wrap round to the last sample
+        subsample_to(np.arange(10), 3, offset=-1)
 
 
 def test_trim_compress_uses_training_minimum(ts):
@@ -228,11 +233,24 @@ def test_augmenter_multiplies_training_but_never_test(ts):
     assert list(g_aug[:5]) == [ts.groups[0]] * 5 and X_aug.trial_ids[1] == "t0#1"
     test = aug.transform(ts)  # what a Pipeline calls on test data: one copy per trial
     assert len(test) == len(ts)
-    assert test[0].signal("hold", "biotac0").n_samples == ts[0].signal("hold", "biotac0").n_samples // 5 + (
-        ts[0].signal("hold", "biotac0").n_samples % 5 > 0
-    )
+    assert test[0].signal("hold", "biotac0").n_samples == ts[0].signal("hold", "biotac0").n_samples // 5
     pipe = make_pipeline(SubsampleAugmenter(factor=5), FixedLengthResampler(10))
     assert len(pipe.fit_transform(ts)) == len(ts)
+
+
+def test_subsample_augment_trialset_copies_have_equal_length_like_arrays():
+    # regression: offsets past n % factor used to give TrialSet copies one sample fewer than offset 0
+    sig = Signal(np.arange(12.0)[None], 100.0, ("PDC",))
+    one = TrialSet([Trial({"squeeze": {"biotac0": sig}}, trial_id="t0", object_id="o0")])
+    X_aug, _, _, origin = subsample_augment(one, factor=5)
+    lengths = [t.signal("squeeze", "biotac0").n_samples for t in X_aug]
+    assert lengths == [2] * 5
+    np.testing.assert_array_equal(X_aug[4].signal("squeeze", "biotac0").data, [[4.0, 9.0]])
+    arrays, _, _, _ = subsample_augment(sig.data[None], factor=5)
+    np.testing.assert_array_equal(np.stack([t.signal("squeeze", "biotac0").data for t in X_aug]), arrays)
+    assert SubsampleAugmenter(factor=5).fit(one).transform(one)[0].signal("squeeze", "biotac0").n_samples == 2
+    with pytest.raises(ValueError, match="trial 't0', EP 'squeeze'"):
+        subsample_augment(one, factor=13)
 
 
 # -- haptic images -------------------------------------------------------------------------------------
@@ -305,6 +323,18 @@ def test_finger_concatenation():
     sig = out[0].signal("hold", "fingers")
     assert sig.n_channels == 44 and sig.ch_names[0] == "biotac0:PDC" and sig.ch_names[22] == "biotac1:PDC"
     assert "biotac0" not in out[0].signals["hold"] and "biotac0_pac" in out[0].signals["hold"]
+
+
+def test_finger_concatenation_keeps_a_lone_finger():
+    # regression: an EP with only one of the fingers used to lose that finger without any merged signal
+    t = _phac_like(1, fingers=("biotac0", "biotac1"))[0]
+    signals = {ep: dict(mods) for ep, mods in t.signals.items()}
+    del signals["hold"]["biotac1"]
+    one = TrialSet([Trial(signals, trial_id=t.trial_id, object_id=t.object_id)])
+    out = FingerConcatenation().fit_transform(one)[0]
+    assert "fingers" not in out.signals["hold"]
+    np.testing.assert_array_equal(out.signal("hold", "biotac0").data, t.signal("hold", "biotac0").data)
+    assert "fingers" in out.signals["squeeze"] and "biotac0" not in out.signals["squeeze"]
 
 
 @pytest.mark.parametrize(
