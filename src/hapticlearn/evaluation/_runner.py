@@ -212,7 +212,7 @@ def _make_model(config: dict[str, Any], multilabel: bool):
     return clf
 
 
-def _scores(model, X, n_classes: int | None) -> np.ndarray | None:
+def _scores(model, X) -> np.ndarray | None:
     """Positive-class (multilabel) or per-class (single-label) scores, if the model gives any."""
     try:
         return np.asarray(model.predict_proba(X))
@@ -304,7 +304,7 @@ def run_evaluation(config: dict[str, Any], out_dir: str | Path, *, overwrite: bo
                 continue
         fitted = clone(model).fit(X[train], y[train])
         pred = np.asarray(fitted.predict(X[test]))
-        score = _scores(fitted, X[test], None if multilabel else len(classes))
+        score = _scores(fitted, X[test])
         table = pd.DataFrame({"trial_id": trials.trial_ids[test], "object_id": groups[test]})
         if multilabel:
             for j, c in enumerate(classes):

@@ -64,6 +64,8 @@ def object_train_test_split(groups, *, test_size: float = 0.25, stratify=None, r
             test_objects.extend(members[:n_test])
         mask = np.isin(groups, test_objects)
         train, test = np.flatnonzero(~mask), np.flatnonzero(mask)
+        if not len(test):
+            raise ValueError("stratify: no class has 2 objects, so none can be held out with one left in train")
     check_object_disjoint(groups[train], groups[test])
     return train, test
 
@@ -366,6 +368,10 @@ class TrainValTestObjectSplit(_ObjectSplitter):
             raise ValueError(f"need 0 < val_size, test_size and their sum < 1; got {self.val_size}, {self.test_size}")
         if len(objects) < 3:
             raise ValueError(f"a train/validation/test split needs at least 3 objects, got {len(objects)}")
+        if self.n_splits < 1 or self.n_splits > len(objects):
+            raise ValueError(
+                f"n_splits must be between 1 and the number of objects ({len(objects)}), got {self.n_splits}"
+            )
         rng = np.random.default_rng(self.random_state)
         order = rng.permutation(objects)
         n_test = max(1, int(round(self.test_size * len(objects))))
@@ -380,6 +386,11 @@ class TrainValTestObjectSplit(_ObjectSplitter):
             test = np.flatnonzero(np.isin(groups, test_objects))
             val = np.flatnonzero(np.isin(groups, val_objects))
             train = np.flatnonzero(~np.isin(groups, np.concatenate([test_objects, val_objects])))
+            if not len(val) or not len(train):
+                raise ValueError(
+                    f"{len(test_objects)} test object(s) of {len(objects)} leave too few for both a training and a "
+                    "validation object; lower n_splits or test_size"
+                )
             check_object_disjoint(groups[train], groups[val])
             check_object_disjoint(np.concatenate([groups[train], groups[val]]), groups[test])
             yield train, val, test

@@ -141,7 +141,7 @@ class HMMLikelihoods(TransformerMixin, BaseEstimator):
             flat = rows.reshape(-1, rows.shape[-1])
             k = min(self.n_symbols, len(np.unique(flat.round(12), axis=0)))
             self.kmeans_.append(KMeans(k, n_init=self.n_init, random_state=self.random_state).fit(flat))
-            seqs = self._sequences(train, g)
+            seqs = self.kmeans_[g].predict(flat).reshape(len(train), self.n_timepoints)  # = _sequences(train, g)
             hmm = CategoricalHMM(
                 n_components=self.n_states,
                 n_iter=self.n_iter,
@@ -173,6 +173,8 @@ class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
     """Paper 004's dynamic learner for one adjective: :class:`HMMLikelihoods` → standardise → linear SVM (C by CV).
 
     ``fit(X, y, groups)`` with X 3-D. The SVM's C is chosen by F1 on object-aware folds of the training trials.
+    The HMMs are fitted once on all training trials, so those inner folds score trials the HMMs have seen: the
+    choice of C is somewhat optimistic (test data is never seen; out-of-fold HMM scores would remove this).
     """
 
     def __init__(

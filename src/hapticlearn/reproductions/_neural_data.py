@@ -187,10 +187,9 @@ def _haptic_images_from_trials(trials, length: int = 32):
     Per EP (squeeze, hold, slow slide, fast slide): the PAC's stable part (the middle third; start and end
     dropped), PDC, TAC, TDC and the 19 electrodes, every non-PAC signal cut to the EP's shortest length
     ``l_min`` from its start, then all sub-sampled to ``length``. The electrodes are reduced to four
-    principal components (fitted on every trial: unsupervised, label-free, as in the paper).
+    principal components, fitted here on every trial (as in the paper); the reproduction refits them on the
+    training objects (:func:`_set_electrode_components`). Returns ``(X, groups, electrodes)``.
     """
-    from sklearn.decomposition import PCA
-
     rows, groups = [], []
     for finger in (0, 1):
         for trial in trials:
@@ -215,11 +214,25 @@ def _haptic_images_from_trials(trials, length: int = 32):
             for j, ch in enumerate(("PDC", "TAC", "TDC")):
                 X[i, base + 1 + j] = _subsample(data[names.index(ch)], length)
             elec[i, e] = _subsample(data[[names.index(f"E{k}") for k in range(1, 20)]], length)
-    pca = PCA(n_components=4, random_state=0).fit(elec.transpose(0, 1, 3, 2).reshape(-1, 19))
-    for e in range(4):
-        comps = pca.transform(elec[:, e].transpose(0, 2, 1).reshape(-1, 19)).reshape(len(rows), length, 4)
+    _set_electrode_components(X, elec)
+    return X, np.asarray(groups), elec
+
+
+def _set_electrode_components(X: np.ndarray, elec: np.ndarray, fit_rows=None) -> np.ndarray:
+    """Write the four electrode principal components of every image into ``X`` (in place, rows 4-7 of each EP).
+
+    The PCA basis is fitted on the images ``fit_rows`` only (default: all): pass the training rows so that
+    test objects never shape the basis.
+    """
+    from sklearn.decomposition import PCA
+
+    n, n_eps, n_electrodes, length = elec.shape
+    fit = elec if fit_rows is None else elec[fit_rows]
+    pca = PCA(n_components=4, random_state=0).fit(fit.transpose(0, 1, 3, 2).reshape(-1, n_electrodes))
+    for e in range(n_eps):
+        comps = pca.transform(elec[:, e].transpose(0, 2, 1).reshape(-1, n_electrodes)).reshape(n, length, 4)
         X[:, e * 8 + 4 : e * 8 + 8] = comps.transpose(0, 2, 1)
-    return X, np.asarray(groups)
+    return X
 
 
 def load_phac_haptic_images(size: str = "tiny", *, random_state: int = 0) -> dict[str, Any]:
@@ -229,7 +242,8 @@ def load_phac_haptic_images(size: str = "tiny", *, random_state: int = 0) -> dic
     layouts of the paper's tables are row/column selections (:data:`HAPTIC_IMAGE_LAYOUTS`). As in paper 001
     the two BioTacs are two instances of a trial, and the stone and glass objects are dropped (too few).
     Grades are 0-based (hardness 0-5, thermal 0-5, roughness 0-3, texture 0-2); categories are indices into
-    ``categories``.
+    ``categories``. Built from the simulation, the dict also holds ``electrodes`` (the raw E1..E19 per EP,
+    ``(n, 4, 19, length)``) so that the electrode PCA can be refitted on training objects only.
     """
     _check_size(size)
     trials, reason = _simulate("phac", size, random_state)
@@ -238,7 +252,7 @@ def load_phac_haptic_images(size: str = "tiny", *, random_state: int = 0) -> dic
             keep = ~trials.objects["category"].isin(["stone", "glass"])
             kept = set(trials.objects.index[keep])
             trials = trials[[i for i, g in enumerate(trials.groups) if g in kept]]
-            X, groups = _haptic_images_from_trials(trials)
+            X, groups, electrodes = _haptic_images_from_trials(trials)
             table = trials.objects.loc[groups]
             categories = sorted(table["category"].unique().tolist())
             Y = np.column_stack(
@@ -250,6 +264,7 @@ def load_phac_haptic_images(size: str = "tiny", *, random_state: int = 0) -> dic
                 "Y": Y,
                 "groups": groups,
                 "categories": categories,
+                "electrodes": electrodes,
                 "source": f"hapticlearn.sim.simulate('phac', size={size!r}, random_state={random_state}); "
                 "haptic images built in reproductions/_neural_data.py (the preprocessing helper's layouts "
                 "were not available)",

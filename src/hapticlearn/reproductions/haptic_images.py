@@ -41,13 +41,15 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, layouts: tuple
     """Run the reproduction into ``out_dir``; ``fast`` uses the tiny preset and 2 epochs."""
     from sklearn.metrics import f1_score
 
-    from ..evaluation._splits import object_train_test_split
+    from ..evaluation._splits import object_train_test_split, split_manifest
     from ..models.torch import HapticImageCNNClassifier
-    from ._neural_data import HAPTIC_IMAGE_LAYOUTS, HEAD_CLASSES, load_phac_haptic_images
+    from ._neural_data import HAPTIC_IMAGE_LAYOUTS, HEAD_CLASSES, _set_electrode_components, load_phac_haptic_images
 
     if data is not None:
         raise ValueError("haptic-images runs on the simulated PHAC preset; --data is not supported yet")
     out_dir = Path(out_dir)
+    if (out_dir / "results.json").exists():  # refuse before the training, not after it
+        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
     start = time.perf_counter()
     loaded = load_phac_haptic_images("tiny" if fast else "default", random_state=seed)
     X, Y, groups = loaded["X"], loaded["Y"], loaded["groups"]
@@ -55,6 +57,11 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, layouts: tuple
     train, test = object_train_test_split(
         groups, test_size=10 / 56 if not fast else 0.3, stratify=category, random_state=seed
     )
+    if "electrodes" in loaded:  # the electrode PCA basis comes from the training objects only
+        X = _set_electrode_components(X.copy(), loaded["electrodes"], fit_rows=train)
+        electrode_pca = "fitted on the training objects only"
+    else:
+        electrode_pca = "not used (fallback arrays)"
     chosen = layouts or tuple(HAPTIC_IMAGE_LAYOUTS)
     table = {}
     for name in progress(list(chosen), desc="haptic-image layouts"):
@@ -91,6 +98,8 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, layouts: tuple
         "data": loaded["source"],
         "split": f"object split: {len(np.unique(groups[train]))} training objects, "
         f"{len(np.unique(groups[test]))} test objects, every category on both sides (paper 001: 46 / 10)",
+        "electrode_pca": electrode_pca,
+        "split_manifest": split_manifest(None, groups=groups, folds=[(train, test)]),
         "results": table,
         "summary": summary,
         "wall_time_s": time.perf_counter() - start,

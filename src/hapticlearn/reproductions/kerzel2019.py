@@ -53,11 +53,14 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
     from sklearn.metrics import confusion_matrix
     from sklearn.model_selection import StratifiedKFold
 
+    from ..evaluation import split_manifest
     from ._neural_data import load_nico_arrays
 
     if data is not None:
         raise ValueError("kerzel2019 runs on the simulated NICO preset; --data is not supported yet")
     out_dir = Path(out_dir)
+    if (out_dir / "results.json").exists():  # refuse before the training, not after it
+        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
     start = time.perf_counter()
     loaded = load_nico_arrays("tiny" if fast else "default", random_state=seed)
     X, y = loaded["X"], loaded["y"]
@@ -96,6 +99,10 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
         "data": loaded["source"],
         "split": f"{n_splits}-fold stratified CV over squeezes (classes are objects); 1/9 of each training fold "
         "for early stopping (the paper's 80/10/10)",
+        "object_overlap": True,
+        "split_manifest": split_manifest(
+            None, groups=y, folds=folds
+        ),  # the classes are the objects: every object has squeezes on both sides by design
         "classes": classes,
         "results": table,
         "summary": summary,

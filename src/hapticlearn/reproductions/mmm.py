@@ -57,6 +57,7 @@ def run(
     out_dir, *, data=None, fast: bool = False, seed: int = 0, presets=("phac2", "vhac"), n_repeats: int | None = None
 ) -> dict:
     """Run the reproduction into ``out_dir``; ``fast``: tiny presets, one repeat, 2 epochs (the paper: 5 repeats)."""
+    from ..evaluation import split_manifest
     from ..models.torch import MultitaskClassifier
     from ..models.torch._multitask import MULTITASK_METHODS
     from ._neural_data import load_mmm_arrays
@@ -64,6 +65,8 @@ def run(
     if data is not None:
         raise ValueError("mmm runs on the simulated PHAC/VHAC presets; --data is not supported yet")
     out_dir = Path(out_dir)
+    if (out_dir / "results.json").exists():  # refuse before the training, not after it
+        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
     start = time.perf_counter()
     if n_repeats is None:
         n_repeats = 1 if fast else 5
@@ -77,10 +80,10 @@ def run(
         per_object = int(np.unique(groups, return_counts=True)[1].min())
         n_test = 1 if preset == "phac2" else max(1, int(round(per_object / 10)))  # 1:7 of 8, 1:9 of 20
         rows = {}
+        partitions = [_partition(groups, n_test, np.random.default_rng(seed + r)) for r in range(n_repeats)]
         for method in progress(list(MULTITASK_METHODS), desc=f"mmm {preset}"):
             repeats = []
-            for r in range(n_repeats):
-                train, test = _partition(groups, n_test, np.random.default_rng(seed + r))
+            for r, (train, test) in enumerate(partitions):  # the same partitions for every method
                 est = MultitaskClassifier(
                     method=method,
                     tasks=tasks,
@@ -103,7 +106,12 @@ def run(
                 "n_parameters": est.n_parameters_,
             }
         partition = "1:7 (one of eight pairs per object tested)" if preset == "phac2" else "1:9 (two of twenty)"
-        table[preset] = {"partition": partition, "n_cases": int(len(Y)), "methods": rows}
+        table[preset] = {
+            "partition": partition,
+            "n_cases": int(len(Y)),
+            "split_manifest": split_manifest(None, groups=groups, folds=partitions),
+            "methods": rows,
+        }
     summary = {
         p: {
             m: {"exact_match": round(r["exact_match"], 3), "n_parameters": r["n_parameters"]}
@@ -118,6 +126,10 @@ def run(
         "visual_branch": "small CNN from scratch (EfficientNet-Lite0 stands in for DenseNet169/MINC-2500 on real "
         "images; DenseNet169-on-MINC cannot be had here)",
         "published": PUBLISHED,
+        "object_overlap": True,
+        "leaky": True,
+        "warning": "the partitions split each object's pairs: every test object has pairs in training, so the "
+        "scores describe new pairs of known objects, not unseen objects",
         "results": table,
         "summary": summary,
         "wall_time_s": time.perf_counter() - start,

@@ -140,3 +140,23 @@ def test_property_group_kfold_never_straddles(sizes, seed):
     groups = np.repeat(np.arange(len(sizes)), sizes)
     for train, test in ObjectGroupKFold(3, random_state=seed).split(groups=groups):
         assert not set(groups[train]) & set(groups[test])
+
+
+def test_train_val_test_refuses_empty_sides():
+    groups = np.repeat(["a", "b", "c"], 2)
+    with pytest.raises(ValueError, match="n_splits"):  # more folds than objects: some test folds would be empty
+        list(TrainValTestObjectSplit(n_splits=4).split3(groups=groups))
+    with pytest.raises(ValueError, match="validation"):  # 2 test objects of 3 leave no validation object
+        list(TrainValTestObjectSplit(n_splits=2, random_state=0).split3(groups=groups))
+    train, val, test = next(TrainValTestObjectSplit(n_splits=3, random_state=0).split3(groups=groups))
+    assert len(train) == len(val) == len(test) == 2
+
+
+def test_object_train_test_split_stratified_refuses_an_empty_test_side():
+    from hapticlearn.evaluation import object_train_test_split
+
+    groups = np.array(["a", "a", "b", "b"])
+    with pytest.raises(ValueError, match="no class has 2 objects"):
+        object_train_test_split(groups, stratify=np.array(["x", "x", "y", "y"]), random_state=0)
+    train, test = object_train_test_split(groups, stratify=np.array(["x", "x", "x", "x"]), random_state=0)
+    assert set(groups[train]).isdisjoint(groups[test]) and len(test) == 2

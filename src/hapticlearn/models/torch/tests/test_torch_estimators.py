@@ -262,13 +262,21 @@ def test_reproductions_run_in_fast_mode(tmp_path):
     assert res["results"]["mlp"]["published_accuracy"] == 0.534
     assert np.sum(res["results"]["mlp"]["confusion_matrix"]) == res["config"]["n_cases"]
     assert (tmp_path / "k" / "results.json").is_file()
+    assert res["object_overlap"] is True and len(res["split_manifest"]) == res["config"]["n_splits"]
+    assert sum(f["n_test"] for f in res["split_manifest"]) == res["config"]["n_cases"]
     res = haptic_images.run(tmp_path / "h", fast=True, layouts=("32x8", "PACs (4x32)"))
     assert set(res["results"]["PACs (4x32)"]["weighted_f1"]) == {"roughness", "texture", "category"}
     assert res["results"]["32x8"]["published_f1"]["hardness"] == 57.0
+    assert res["electrode_pca"] == "fitted on the training objects only"
+    (fold,) = res["split_manifest"]
+    assert fold["test_objects"] and not fold["straddling_objects"]
     res = mmm.run(tmp_path / "m", fast=True, presets=("vhac",))
     methods = res["results"]["vhac"]["methods"]
     assert set(methods) == {"mmm", "hard", "soft", "cross_stitch", "separate"}
     assert methods["mmm"]["n_parameters"] == methods["hard"]["n_parameters"]
     assert methods["separate"]["n_parameters"] > methods["soft"]["n_parameters"]
+    assert res["object_overlap"] is True and res["leaky"] is True  # the pair partitions split objects
+    (repeat,) = res["results"]["vhac"]["split_manifest"]  # fast mode: one repeat
+    assert repeat["straddling_objects"] == repeat["test_objects"]
     with pytest.raises(FileExistsError):
         mmm.run(tmp_path / "m", fast=True, presets=("vhac",))
