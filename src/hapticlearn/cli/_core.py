@@ -86,11 +86,10 @@ def register(app: typer.Typer) -> None:
         """Run the end-to-end demo: synthetic corpus → features → classifier → objects held out."""
         from ..demo import run_demo
 
+        if (out / "report.json").exists() and not overwrite:
+            fail(f"{out / 'report.json'} exists; pass --overwrite to replace it")
         with console.status("running the demo"):
-            try:
-                report = run_demo(out, seed=seed, overwrite=overwrite)
-            except FileExistsError as err:
-                fail(str(err))
+            report = run_demo(out, seed=seed, overwrite=overwrite)
         table = Table(title=f"Task: {report['task']} — {report['split']}")
         for col in ("class", "precision", "recall", "f1", "support"):
             table.add_column(col)

@@ -66,7 +66,7 @@ def test_demo_writes_report_and_figure(tmp_path):
     assert (out / "confusion_matrix.png").stat().st_size > 1000
     assert "accuracy on" in " ".join(result.output.split())
     refused = runner.invoke(app, ["demo", "--out", str(out)])  # the default never overwrites
-    assert refused.exit_code == 1 and "exists" in refused.output
+    assert refused.exit_code == 1 and "exists; pass --overwrite" in refused.output
 
 
 def test_demo_is_reproducible_by_seed(tmp_path):
