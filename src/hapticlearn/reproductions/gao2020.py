@@ -9,8 +9,9 @@ samples". What *can* be held out is the material itself for a coarser property: 
 rough) is also evaluated leave-one-material-out, which asks whether the roughness of an unseen material is
 recognised.
 
-Pipelines: ``static`` = per-channel statistics of the 22 BioTac DC channels and the 2200 Hz PAC (mean, spread,
-extremes, slope, vibration energy) → random forest; ``minirocket`` = MiniRocket on the 22 DC channels resampled
+Pipelines: ``static`` = the PHAC-1 static features of paper 004 (:class:`~hapticlearn.features.PHACStaticFeatures`,
+modern mode, one BioTac, no gripper: PDC, PAC spectral moments, TAC, TDC time constant, electrode PCA
+polynomials) → random forest; ``minirocket`` = MiniRocket on the 22 DC channels resampled
 to 200 points (4000 kernels; 1000 in fast mode) → ridge. Fast mode: 8 trials per material, one repeat.
 """
 
@@ -24,7 +25,7 @@ import numpy as np
 from sklearn.base import clone
 
 from ..evaluation import LeaveOneObjectOut, WithinObjectTrialSplit, score_single, split_manifest
-from ..features import ChannelStatistics
+from ..features import PHACStaticFeatures
 from ..models import make_classifier
 from ..utils import logger, progress, run_record, write_json
 from ._registry import register
@@ -77,7 +78,8 @@ def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = Fal
     groups = trials.groups
     n_repeats = 1 if fast else 3
     t0 = time.perf_counter()
-    X_static = ChannelStatistics(eps=["slide"], modalities=["biotac0", "biotac0_pac"]).fit_transform(trials)
+    # the PHAC-1 static features of paper 004 (modern mode: one BioTac, no gripper on this rig)
+    X_static = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None).fit_transform(trials)
     X_raw = trials.to_array(["slide"], ["biotac0"], n_timepoints=N_TIMEPOINTS)
     feature_s = time.perf_counter() - t0
     pipelines = {

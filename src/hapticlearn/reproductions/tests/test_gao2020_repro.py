@@ -71,7 +71,7 @@ def test_material_split_is_flagged_within_object(fast_results, fast_trials):
         assert matrix.shape == (N_MATERIALS, N_MATERIALS)
         np.testing.assert_array_equal(matrix.sum(axis=1), 2)  # 2 test trials of each material
         assert pipe["mean_accuracy"] == pytest.approx(np.trace(matrix) / matrix.sum())
-        # far above the 5 % chance (measured: static 0.95, minirocket 0.975 on the 2-core dev CPU)
+        # far above the 5 % chance (measured: static 0.825, minirocket 0.975 on the 2-core dev CPU)
         assert pipe["mean_accuracy"] > 10 * material["chance"], name
 
 
