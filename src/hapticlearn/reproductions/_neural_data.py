@@ -1,11 +1,8 @@
 """Data for the neural reproductions (kerzel2019, haptic-images, mmm) as arrays.
 
-Each loader first asks :func:`hapticlearn.sim.simulate` for the paper's preset and converts the
-:class:`~hapticlearn.TrialSet` (``to_array``, ``objects``, ``multilabels``, ``object_images``); where the
-simulator (or the preset, or the labels the paper needs) is not available, it falls back to a small
-seeded generator of arrays defined here, whose classes differ in the same physical ways (diameter,
-compliance, stiffness, heat draw, roughness). The
-returned ``source`` string says which one was used, and every report repeats it.
+Each loader simulates the paper's preset with :func:`hapticlearn.sim.simulate` and converts the
+:class:`~hapticlearn.TrialSet` (``to_array``, ``objects``, ``multilabels``, ``object_images``). The returned
+``source`` string names the data, and every report repeats it.
 """
 
 from __future__ import annotations
@@ -14,23 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from ..utils import logger
+from ..sim import simulate
 
 __all__ = ["load_nico_arrays", "load_phac_haptic_images", "load_mmm_arrays", "HAPTIC_IMAGE_LAYOUTS"]
 
 _SIZES = {"tiny": 0, "default": 1}
-
-
-def _simulate(preset: str, size: str, seed: int):
-    """The simulator's TrialSet for ``preset`` or ``None`` (with the reason) when it cannot be had."""
-    try:
-        from ..sim import simulate  # type: ignore[attr-defined]
-    except ImportError:
-        return None, "hapticlearn.sim.simulate is not available"
-    try:
-        return simulate(preset, size=size, random_state=seed), None
-    except Exception as err:  # the simulator is optional here; say why and fall back
-        return None, f"simulate({preset!r}) failed: {err}"
 
 
 def _check_size(size: str) -> None:
@@ -39,40 +24,6 @@ def _check_size(size: str) -> None:
 
 
 # ---------------------------------------------------------------------------- NICO (paper 003)
-def _synthetic_nico(n_objects: int, n_samples: int, rng: np.random.Generator):
-    """8 x 52 squeezes: finger/thumb position, finger/thumb current, tactile x/y/z force and its norm."""
-    diameter = rng.uniform(0.2, 0.9, n_objects)
-    compliance = rng.uniform(0.1, 1.0, n_objects)
-    symmetry = rng.uniform(0.0, 1.0, n_objects)
-    t = np.linspace(0, 1, 52)
-    X = np.empty((n_objects * n_samples, 8, 52), dtype=np.float32)
-    y = np.repeat(np.arange(n_objects), n_samples)
-    for i, obj in enumerate(y):
-        place = rng.normal(0, 0.12 * (1.2 - symmetry[obj]))
-        d = np.clip(diameter[obj] + place, 0.05, 0.98)
-        contact = np.clip(1 - d, 0.05, 0.95)
-        pos = np.minimum(t, contact + compliance[obj] * 0.3 * np.clip(t - contact, 0, None))
-        squeeze = np.clip(t - contact, 0, None) / (1 - contact)
-        stiffness = 1.2 - compliance[obj]
-        current = 0.2 + stiffness * squeeze + rng.normal(0, 0.05, 52)
-        force = stiffness * squeeze**1.5
-        direction = rng.normal([0.2, 0.3, 1.0], 0.15)
-        fx, fy, fz = (force * a + rng.normal(0, 0.08, 52) for a in direction)
-        X[i] = [
-            pos + rng.normal(0, 0.04, 52),
-            0.9 * pos + rng.normal(0, 0.04, 52),
-            current,
-            current * 0.8 + rng.normal(0, 0.05, 52),
-            fx,
-            fy,
-            fz,
-            np.sqrt(fx**2 + fy**2 + fz**2),
-        ]
-    lo, hi = X.min(axis=(0, 2), keepdims=True), X.max(axis=(0, 2), keepdims=True)
-    X = 2 * (X - lo) / np.where(hi > lo, hi - lo, 1) - 1  # the paper scales every channel to [-1, 1]
-    return X.astype(np.float32), y
-
-
 def _nico_from_trials(trials) -> tuple[np.ndarray, np.ndarray]:
     """The paper's 8 x 52 input: 7 recorded channels plus the Euclidean norm of the force, scaled to [-1, 1]."""
     X, names = trials.to_array(eps="squeeze", modalities="nico_hand", n_timepoints=52, return_names=True)
@@ -93,21 +44,8 @@ def load_nico_arrays(size: str = "tiny", *, random_state: int = 0) -> dict[str, 
     norm, each scaled to [-1, 1] over the whole corpus as the paper does (an unsupervised, label-free step).
     """
     _check_size(size)
-    trials, reason = _simulate("nico", size, random_state)
-    if trials is not None:
-        try:
-            X, y = _nico_from_trials(trials)
-            return {
-                "X": X,
-                "y": y,
-                "source": f"hapticlearn.sim.simulate('nico', size={size!r}, random_state={random_state})",
-            }
-        except Exception as err:
-            reason = f"could not convert the simulated NICO preset: {err}"
-    logger.warning("kerzel2019: %s; using the fallback generator of reproductions/_neural_data.py", reason)
-    n_objects, n_samples = (16, 8) if size == "tiny" else (16, 100)
-    X, y = _synthetic_nico(n_objects, n_samples, np.random.default_rng(random_state))
-    return {"X": X, "y": np.asarray([f"object_{k:02d}" for k in y]), "source": f"fallback arrays ({reason})"}
+    X, y = _nico_from_trials(simulate("nico", size=size, random_state=random_state))
+    return {"X": X, "y": y, "source": f"hapticlearn.sim.simulate('nico', size={size!r}, random_state={random_state})"}
 
 
 # ---------------------------------------------------------------------------- PHAC haptic images (paper 001)
@@ -139,40 +77,6 @@ HAPTIC_IMAGE_LAYOUTS = {
     "TACs (4x32)": (_rows(("tac",)), 32, ("thermal_conductivity", "category")),
 }
 HEAD_CLASSES = {"hardness": 6, "thermal_conductivity": 6, "roughness": 4, "texture": 3, "category": 6}
-
-
-def _synthetic_phac_images(n_objects: int, n_trials: int, rng: np.random.Generator):
-    """32 x 32 haptic images (8 signals x 4 EPs) whose signals follow the objects' graded properties."""
-    category = np.arange(n_objects) % 6
-    base = {  # per category: typical hardness, thermal, roughness, texture grade (0-based)
-        0: (3, 2, 2, 0),
-        1: (4, 2, 0, 2),
-        2: (2, 1, 1, 1),
-        3: (1, 1, 3, 0),
-        4: (0, 0, 2, 1),
-        5: (5, 5, 0, 2),
-    }
-    props = np.array([base[c] for c in category]) + rng.integers(-1, 2, (n_objects, 4))
-    props = np.clip(props, 0, np.array([5, 5, 3, 2]))
-    t = np.linspace(0, 1, 32)
-    n = n_objects * n_trials
-    X = np.empty((n, 32, 32), dtype=np.float32)
-    groups = np.repeat(np.arange(n_objects), n_trials)
-    for i, obj in enumerate(groups):
-        hard, therm, rough, tex = props[obj]
-        img = []
-        for ep in range(4):
-            freq = 2 + 3 * tex
-            pac = (0.3 + rough / 3) * np.sin(2 * np.pi * freq * t + rng.uniform(0, 6.3)) * (ep >= 2)
-            pdc = (1 - np.exp(-t * (1 + hard))) * (1 if ep < 2 else 0.6)
-            tac = -(0.2 + therm / 5) * np.exp(-t * 3) * (t > 0.1)
-            tdc = -(0.1 + therm / 10) * t
-            elec = [(0.2 + hard / 6) * w * (1 - np.exp(-t * 4)) for w in (1.0, 0.6, -0.4, 0.2)]
-            block = np.vstack([pac, pdc, tac, tdc, *elec])
-            img.append(block + rng.normal(0, 0.35, block.shape))
-        X[i] = np.vstack(img)
-    Y = np.column_stack([props[groups, 0], props[groups, 1], props[groups, 2], props[groups, 3], category[groups]])
-    return X, Y, groups
 
 
 def _subsample(x: np.ndarray, length: int) -> np.ndarray:
@@ -246,80 +150,28 @@ def load_phac_haptic_images(size: str = "tiny", *, random_state: int = 0) -> dic
     ``(n, 4, 19, length)``) so that the electrode PCA can be refitted on training objects only.
     """
     _check_size(size)
-    trials, reason = _simulate("phac", size, random_state)
-    if trials is not None:
-        try:
-            keep = ~trials.objects["category"].isin(["stone", "glass"])
-            kept = set(trials.objects.index[keep])
-            trials = trials[[i for i, g in enumerate(trials.groups) if g in kept]]
-            X, groups, electrodes = _haptic_images_from_trials(trials)
-            table = trials.objects.loc[groups]
-            categories = sorted(table["category"].unique().tolist())
-            Y = np.column_stack(
-                [table[c].to_numpy(int) - 1 for c in ("hardness", "thermal_conductivity", "roughness", "texture")]
-                + [table["category"].map({c: k for k, c in enumerate(categories)}).to_numpy(int)]
-            )
-            return {
-                "X": X,
-                "Y": Y,
-                "groups": groups,
-                "categories": categories,
-                "electrodes": electrodes,
-                "source": f"hapticlearn.sim.simulate('phac', size={size!r}, random_state={random_state}); "
-                "haptic images built in reproductions/_neural_data.py (the preprocessing helper's layouts "
-                "were not available)",
-            }
-        except Exception as err:
-            reason = f"could not build haptic images from the simulated PHAC preset: {err}"
-    logger.warning("haptic-images: %s; using the fallback generator of reproductions/_neural_data.py", reason)
-    n_objects, n_trials = (18, 6) if size == "tiny" else (56, 20)
-    X, Y, groups = _synthetic_phac_images(n_objects, n_trials, np.random.default_rng(random_state))
+    trials = simulate("phac", size=size, random_state=random_state)
+    keep = ~trials.objects["category"].isin(["stone", "glass"])
+    kept = set(trials.objects.index[keep])
+    trials = trials[[i for i, g in enumerate(trials.groups) if g in kept]]
+    X, groups, electrodes = _haptic_images_from_trials(trials)
+    table = trials.objects.loc[groups]
+    categories = sorted(table["category"].unique().tolist())
+    Y = np.column_stack(
+        [table[c].to_numpy(int) - 1 for c in ("hardness", "thermal_conductivity", "roughness", "texture")]
+        + [table["category"].map({c: k for k, c in enumerate(categories)}).to_numpy(int)]
+    )
     return {
         "X": X,
         "Y": Y,
         "groups": groups,
-        "categories": [str(c) for c in range(6)],
-        "source": f"fallback arrays ({reason})",
+        "categories": categories,
+        "electrodes": electrodes,
+        "source": f"hapticlearn.sim.simulate('phac', size={size!r}, random_state={random_state})",
     }
 
 
 # ---------------------------------------------------------------------------- visual-tactile (paper 000)
-def _synthetic_mmm(preset: str, n_objects: int, n_pairs: int, rng: np.random.Generator):
-    if preset == "phac2":
-        n_colours, n_shapes, n_attrs, shape_ct = 19, 6, 24, (32, 150)
-    else:
-        n_colours, n_shapes, n_attrs, shape_ct = 12, 6, 8, (4, 300)
-    colours = np.zeros((n_objects, n_colours), dtype=int)
-    for o in range(n_objects):
-        colours[o, rng.choice(n_colours, size=rng.integers(1, 3), replace=False)] = 1
-    shapes = np.eye(n_shapes, dtype=int)[rng.integers(0, n_shapes, n_objects)]
-    attrs = (rng.random((n_objects, n_attrs)) < 0.3).astype(int)
-    category = np.eye(n_objects, dtype=int)
-    palette = rng.uniform(0, 1, (n_colours, 3))
-    attr_w = rng.normal(0, 1, (n_attrs, shape_ct[0]))
-    obj_w = rng.normal(0, 0.6, (n_objects, shape_ct[0]))
-    t = np.linspace(0, 1, shape_ct[1])
-    n = n_objects * n_pairs
-    tactile = np.empty((n, *shape_ct), dtype=np.float32)
-    images = np.empty((n, 3, 32, 32), dtype=np.float32)
-    groups = np.repeat(np.arange(n_objects), n_pairs)
-    yy, xx = np.mgrid[0:32, 0:32] / 31.0
-    for i, o in enumerate(groups):
-        amp = attrs[o] @ attr_w + obj_w[o]
-        tactile[i] = amp[:, None] * np.sin(np.pi * t)[None, :] + rng.normal(0, 0.8, shape_ct)
-        rgb = palette[colours[o].astype(bool)].mean(axis=0)
-        mask = ((xx - 0.5) ** 2 + (yy - 0.5) ** 2 < 0.1 + 0.04 * shapes[o].argmax()).astype(float)
-        images[i] = rgb[:, None, None] * mask + rng.normal(0, 0.15, (3, 32, 32))
-    Y = np.hstack([colours, shapes, attrs, category])[groups]
-    tasks = [
-        ("colour", n_colours, "multilabel"),
-        ("shape", n_shapes, "multilabel"),
-        ("material", n_attrs, "multilabel"),
-        ("category", n_objects, "multiclass"),
-    ]
-    return tactile, images, Y, groups, tasks
-
-
 def _one_hot(values) -> tuple[np.ndarray, list[str]]:
     names = sorted(set(values))
     return np.array([[int(v == n) for n in names] for v in values], dtype=int), names
@@ -381,31 +233,13 @@ def load_mmm_arrays(preset: str = "phac2", size: str = "tiny", *, random_state: 
         raise ValueError(f"preset must be 'phac2' or 'vhac', got {preset!r}")
     sim_name = "phac" if preset == "phac2" else "vhac"
     image_size = 32 if size == "tiny" else 64
-    trials, reason = _simulate(sim_name, size, random_state)
-    if trials is not None:
-        try:
-            tactile, images, Y, groups, tasks = _mmm_from_trials(trials, preset, image_size)
-            return {
-                "tactile": tactile,
-                "image": images,
-                "Y": Y,
-                "groups": groups,
-                "tasks": tasks,
-                "source": f"hapticlearn.sim.simulate({sim_name!r}, size={size!r}, random_state={random_state})",
-            }
-        except Exception as err:
-            reason = f"could not convert the simulated {sim_name} preset: {err}"
-    logger.warning("mmm: %s; using the fallback generator of reproductions/_neural_data.py", reason)
-    if preset == "phac2":
-        n_objects, n_pairs = (8, 8) if size == "tiny" else (53, 8)
-    else:
-        n_objects, n_pairs = (6, 10) if size == "tiny" else (22, 20)
-    tactile, images, Y, groups, tasks = _synthetic_mmm(preset, n_objects, n_pairs, np.random.default_rng(random_state))
+    trials = simulate(sim_name, size=size, random_state=random_state)
+    tactile, images, Y, groups, tasks = _mmm_from_trials(trials, preset, image_size)
     return {
         "tactile": tactile,
         "image": images,
         "Y": Y,
         "groups": groups,
         "tasks": tasks,
-        "source": f"fallback arrays ({reason})",
+        "source": f"hapticlearn.sim.simulate({sim_name!r}, size={size!r}, random_state={random_state})",
     }

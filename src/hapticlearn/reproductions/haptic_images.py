@@ -57,11 +57,9 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, layouts: tuple
     train, test = object_train_test_split(
         groups, test_size=10 / 56 if not fast else 0.3, stratify=category, random_state=seed
     )
-    if "electrodes" in loaded:  # the electrode PCA basis comes from the training objects only
-        X = _set_electrode_components(X.copy(), loaded["electrodes"], fit_rows=train)
-        electrode_pca = "fitted on the training objects only"
-    else:
-        electrode_pca = "not used (fallback arrays)"
+    # the electrode PCA basis comes from the training objects only
+    X = _set_electrode_components(X.copy(), loaded["electrodes"], fit_rows=train)
+    electrode_pca = "fitted on the training objects only"
     chosen = layouts or tuple(HAPTIC_IMAGE_LAYOUTS)
     table = {}
     for name in progress(list(chosen), desc="haptic-image layouts"):
