@@ -256,7 +256,7 @@ def run_synthetic(
 ) -> dict[str, Any]:
     """Static learner, dynamic HMM learner and MiniRocket from raw simulated signals, per-adjective object splits."""
     from ..evaluation import AdjectiveStratifiedObjectSplit
-    from ..features import ChannelStatistics
+    from ..features import PHACStaticFeatures
     from ..models import DynamicHMMClassifier
 
     out_dir = Path(out_dir)
@@ -273,7 +273,7 @@ def run_synthetic(
     eps = [e for e in _PHAC_EPS if e in trials.eps]
     n_tp = 10 if fast else 25
     X_raw, names = trials.to_array(eps, n_timepoints=n_tp, return_names=True)
-    stats = ChannelStatistics(eps=eps)
+    stats = PHACStaticFeatures(eps=eps)  # the 47 static features per EP of paper 004 (modern mode)
     X_static = stats.fit_transform(trials)
     ep_cols = ep_columns_from_names([n.replace("__", "/", 1) for n in stats.get_feature_names_out()])
     groups_hmm = hmm_channel_groups(names)
