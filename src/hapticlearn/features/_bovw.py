@@ -14,7 +14,7 @@ from sklearn.utils.validation import check_is_fitted
 from ..preprocessing._image_input import collect_images, to_uint8
 from ..preprocessing._images import _cv2, rgb_to_grey
 
-__all__ = ["BagOfVisualWords", "keypoint_descriptors"]
+__all__ = ["BagOfVisualWords", "keypoint_descriptors", "word_histograms"]
 
 
 def keypoint_descriptors(img: np.ndarray, descriptor: str = "sift", max_keypoints: int = 500) -> np.ndarray:
@@ -43,6 +43,25 @@ def keypoint_descriptors(img: np.ndarray, descriptor: str = "sift", max_keypoint
     if descriptor == "orb":
         return np.unpackbits(desc, axis=1).astype(np.float32)
     return desc.astype(np.float32)
+
+
+def word_histograms(kmeans, descriptors, *, normalise: str | None = "l1") -> np.ndarray:
+    """Histogram of visual words per image, ``(n_images, n_words)``, from per-image descriptor arrays.
+
+    An image without descriptors gets an all-zero row; ``normalise`` is ``"l1"``, ``"l2"`` or ``None``.
+    """
+    n_words = kmeans.n_clusters
+    out = np.zeros((len(descriptors), n_words))
+    for i, desc in enumerate(descriptors):
+        if not len(desc):
+            continue
+        counts = np.bincount(kmeans.predict(desc), minlength=n_words).astype(float)
+        if normalise == "l1":
+            counts /= counts.sum()
+        elif normalise == "l2":
+            counts /= np.linalg.norm(counts)
+        out[i] = counts
+    return out
 
 
 class BagOfVisualWords(TransformerMixin, BaseEstimator):
@@ -141,17 +160,7 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         """Word histograms, shape ``(n_images, n_words)``."""
         check_is_fitted(self, "dictionary_")
         images = collect_images(X, self.image, what="BagOfVisualWords")
-        out = np.zeros((len(images), self.n_words))
-        for i, desc in enumerate(self._descriptors(images)):
-            if not len(desc):
-                continue
-            counts = np.bincount(self.kmeans_.predict(desc), minlength=self.n_words).astype(float)
-            if self.normalise == "l1":
-                counts /= counts.sum()
-            elif self.normalise == "l2":
-                counts /= np.linalg.norm(counts)
-            out[i] = counts
-        return out
+        return word_histograms(self.kmeans_, self._descriptors(images), normalise=self.normalise)
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         """``bovw_{descriptor}_word{i}``."""

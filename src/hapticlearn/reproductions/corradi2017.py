@@ -260,17 +260,11 @@ def _fit_dictionaries(corpus: Corpus, cfg: Config, seed: int) -> None:
     """Dictionary ``k`` is fit on photos of objects of every instance but ``k``; histograms of all photos."""
     from sklearn.cluster import KMeans
 
+    from ..features._bovw import word_histograms
+
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
     photo_instance = corpus.object_instance[corpus.photo_object]
-
-    def histograms(kmeans, descs) -> np.ndarray:
-        out = np.zeros((len(descs), cfg.n_words))
-        for i, d in enumerate(descs):
-            if len(d):
-                counts = np.bincount(kmeans.predict(d), minlength=cfg.n_words).astype(float)
-                out[i] = counts / counts.sum()
-        return out
 
     for k in range(corpus.n_sets):
         desc = [d for d, inst in zip(corpus.photo_descriptors, photo_instance) if inst != k and len(d)]
@@ -278,8 +272,8 @@ def _fit_dictionaries(corpus: Corpus, cfg: Config, seed: int) -> None:
         if len(desc) > cfg.max_descriptors:
             desc = desc[np.sort(rng.choice(len(desc), cfg.max_descriptors, replace=False))]
         kmeans = KMeans(n_clusters=cfg.n_words, n_init=1, random_state=int(rng.integers(2**31 - 1))).fit(desc)
-        corpus.hist[k] = histograms(kmeans, corpus.photo_descriptors)
-        corpus.hist_blotted[k] = np.stack([histograms(kmeans, var) for var in corpus.blotted_descriptors])
+        corpus.hist[k] = word_histograms(kmeans, corpus.photo_descriptors)
+        corpus.hist_blotted[k] = np.stack([word_histograms(kmeans, var) for var in corpus.blotted_descriptors])
     corpus.timings["dictionaries_s"] = time.perf_counter() - t0
 
 
