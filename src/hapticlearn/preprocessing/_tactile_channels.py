@@ -62,6 +62,9 @@ class ForceNorm(TransformerMixin, BaseEstimator):
         if isinstance(X, TrialSet):
 
             def add(trial, ep, mod, sig):
+                missing = [c for c in self.channels if c not in sig.ch_names]
+                if missing:
+                    raise ValueError(f"trial {trial.trial_id!r}, EP {ep!r}, {mod!r} lacks channels {missing}")
                 idx = [sig.ch_names.index(c) for c in self.channels]
                 norm = np.linalg.norm(sig.data[idx], axis=0)
                 unit = sig.units[idx[0]]

@@ -22,6 +22,16 @@ class Reproduction:
     run: RunFunction
     default_data: str = "synthetic"
 
+    def options(self) -> dict[str, Any]:
+        """The reproduction's own keyword options beyond ``data``, ``fast`` and ``seed``, with their defaults."""
+        import inspect
+
+        return {
+            p.name: p.default
+            for p in inspect.signature(self.run).parameters.values()
+            if p.kind is p.KEYWORD_ONLY and p.name not in ("data", "fast", "seed")
+        }
+
 
 REPRODUCTIONS: dict[str, Reproduction] = {}
 

@@ -3,6 +3,13 @@
 The five multi-modal image layouts (Table V) and the single-modal images (Tables II-IV), each trained with
 the five-head CNN on the object split of 001 (about 10 of 56 objects held out, every category on both
 sides), weighted F1 per head beside the published figures.
+
+The images are built by the library's transformers, each fitted on the training objects only:
+:class:`~hapticlearn.preprocessing.SubsampleAugmenter` (§3.4, five sub-sampled copies of every training
+trial; test trials once, at offset 0), :class:`~hapticlearn.preprocessing.TrimCompress` (§3.5, every EP cut
+to its shortest training length, PAC's stable middle third), :class:`~hapticlearn.preprocessing.ElectrodePCA`
+(§3.3, four components) and :class:`~hapticlearn.preprocessing.HapticImage` (§3.6). As in the paper, the
+two BioTacs of a trial are two instances, and the stone and glass objects are dropped (too few).
 """
 
 from __future__ import annotations
@@ -28,7 +35,86 @@ PUBLISHED = {
     "32x16": {"hardness": 55.9, "thermal_conductivity": 68.3, "roughness": 68.9, "texture": 75.6, "category": 67.6},
     "32x8": {"hardness": 57.0, "thermal_conductivity": 67.0, "roughness": 69.4, "texture": 67.4, "category": 67.2},
 }
-_HEAD_ORDER = ("hardness", "thermal_conductivity", "roughness", "texture", "category")
+HEADS = ("hardness", "thermal_conductivity", "roughness", "texture", "category")
+#: classes per head: hardness 1-6, thermal conductivity 1-6, roughness 1-4, texture 1-3, six categories
+HEAD_CLASSES = {"hardness": 6, "thermal_conductivity": 6, "roughness": 4, "texture": 3, "category": 6}
+#: table name -> (HapticImage layout, the heads the paper trains on it)
+LAYOUTS = {
+    "32x32": ("32x32", HEADS),
+    "32x16": ("32x16", HEADS),
+    "32x8": ("32x8", HEADS),
+    "16x32": ("16x32", HEADS),
+    "8x32": ("8x32", HEADS),
+    "PACs (4x32)": ("pac_4x32", ("roughness", "texture", "category")),
+    "PDCs (4x32)": ("pdc_4x32", ("hardness", "category")),
+    "Electrodes (16x32)": ("electrodes_16x32", ("hardness", "category")),
+    "TDCs (4x32)": ("tdc_4x32", ("thermal_conductivity", "category")),
+    "TACs (4x32)": ("tac_4x32", ("thermal_conductivity", "category")),
+}
+FINGERS = ("biotac0", "biotac1")
+
+
+def load_trials(size: str = "default", *, random_state: int = 0):
+    """The simulated PHAC preset without the stone and glass objects, and its 0-based targets per trial.
+
+    Returns ``(trials, Y, categories)``: ``Y`` has one column per head of :data:`HEADS` (grades minus one,
+    the category as an index into ``categories``).
+    """
+    from ..sim import simulate
+
+    trials = simulate("phac", size=size, random_state=random_state)
+    kept = trials.objects.index[~trials.objects["category"].isin(["stone", "glass"])]
+    trials = trials[np.flatnonzero(np.isin(trials.groups, kept))]
+    table = trials.objects.loc[trials.groups]
+    categories = sorted(table["category"].unique().tolist())
+    Y = np.column_stack(
+        [table[h].to_numpy(int) - 1 for h in HEADS[:-1]]
+        + [table["category"].map({c: k for k, c in enumerate(categories)}).to_numpy(int)]
+    )
+    return trials, Y, categories
+
+
+def make_image_preprocessing():
+    """TrimCompress (PAC's middle third, every EP to its shortest training length) then ElectrodePCA (4)."""
+    from sklearn.pipeline import Pipeline
+
+    from ..preprocessing import ElectrodePCA, TrimCompress
+    from ..preprocessing._tactile_images import PHAC_EPS
+
+    return Pipeline(
+        [
+            ("trim", TrimCompress(n_timepoints=None, pac_crop=(1 / 3, 1 / 3), eps=list(PHAC_EPS))),
+            ("electrode_pca", ElectrodePCA(n_components=4, per_ep=False)),
+        ]
+    )
+
+
+def finger_images(prepared, layout: str) -> np.ndarray:
+    """Images of both BioTacs of every trial, BioTac 0's first: ``(2 * n_trials, rows, length)``."""
+    from ..preprocessing import HapticImage
+
+    return np.concatenate([HapticImage(layout=layout, finger=f).fit_transform(prepared) for f in FINGERS]).astype(
+        np.float32
+    )
+
+
+def _split_images(trials, Y, train, test, *, augment: bool):
+    """Augment the training trials, fit the preprocessing on them, and return a layout -> arrays builder."""
+    from ..preprocessing import SubsampleAugmenter
+
+    augmenter = SubsampleAugmenter(factor=5, n_offsets=None if augment else 1)
+    train_trials, Y_train = augmenter.fit_resample(trials[train], Y[train])
+    test_trials = augmenter.transform(trials[test])  # once, at offset 0
+    preprocessing = make_image_preprocessing().fit(train_trials)  # training objects only
+    train_prepared, test_prepared = preprocessing.transform(train_trials), preprocessing.transform(test_trials)
+    # two BioTacs, two instances
+    Y_train, Y_test = np.tile(Y_train, (2, 1)), np.tile(Y[test], (2, 1))
+    g_train = np.tile(np.asarray(train_trials.groups), 2)
+
+    def images(layout: str):
+        return finger_images(train_prepared, layout), Y_train, g_train, finger_images(test_prepared, layout), Y_test
+
+    return images
 
 
 @register(
@@ -37,67 +123,116 @@ _HEAD_ORDER = ("hardness", "thermal_conductivity", "roughness", "texture", "cate
     description="five multi-modal and five single-modal haptic image layouts, weighted F1 per head",
     default_data="simulated PHAC preset",
 )
-def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, layouts: tuple[str, ...] | None = None) -> dict:
-    """Run the reproduction into ``out_dir``; ``fast`` uses the tiny preset and 2 epochs."""
+def run(
+    out_dir,
+    *,
+    data=None,
+    fast: bool = False,
+    seed: int = 0,
+    layouts: tuple[str, ...] | None = None,
+    augment: bool = True,
+    n_splits: int = 1,
+) -> dict:
+    """Run the reproduction into ``out_dir``; ``fast`` uses the tiny preset and 2 epochs.
+
+    ``augment`` adds the five sub-sampled copies of every training trial (paper 001 §3.4). ``n_splits``
+    repeats the object split with seeds ``seed, seed + 1, ...`` (the paper: one split); the table gives the
+    mean and standard deviation over splits, since ten test objects make one split's F1 noisy.
+    """
     from sklearn.metrics import f1_score
 
-    from ..evaluation._splits import object_train_test_split, split_manifest
+    from ..evaluation._splits import check_object_disjoint, object_train_test_split, split_manifest
     from ..models.torch import HapticImageCNNClassifier
-    from ._neural_data import HAPTIC_IMAGE_LAYOUTS, HEAD_CLASSES, _set_electrode_components, load_phac_haptic_images
 
     if data is not None:
         raise ValueError("haptic-images runs on the simulated PHAC preset; --data is not supported yet")
+    chosen = tuple(LAYOUTS) if layouts is None else tuple(layouts)
+    unknown = sorted(set(chosen) - set(LAYOUTS))
+    if unknown:
+        raise ValueError(f"unknown layout(s) {unknown}; choose from {list(LAYOUTS)}")
+    if n_splits < 1:
+        raise ValueError(f"n_splits must be at least 1, got {n_splits}")
     out_dir = Path(out_dir)
     if (out_dir / "results.json").exists():  # refuse before the training, not after it
         raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
     start = time.perf_counter()
-    loaded = load_phac_haptic_images("tiny" if fast else "default", random_state=seed)
-    X, Y, groups = loaded["X"], loaded["Y"], loaded["groups"]
-    category = Y[:, _HEAD_ORDER.index("category")]
-    train, test = object_train_test_split(
-        groups, test_size=10 / 56 if not fast else 0.3, stratify=category, random_state=seed
-    )
-    # the electrode PCA basis comes from the training objects only
-    X = _set_electrode_components(X.copy(), loaded["electrodes"], fit_rows=train)
-    electrode_pca = "fitted on the training objects only"
-    chosen = layouts or tuple(HAPTIC_IMAGE_LAYOUTS)
-    table = {}
-    for name in progress(list(chosen), desc="haptic-image layouts"):
-        rows, length, heads = HAPTIC_IMAGE_LAYOUTS[name]
-        step = X.shape[2] // length
-        Xl = X[:, rows, ::step][:, :, :length]
-        cols = [_HEAD_ORDER.index(h) for h in heads]
-        kernels = (5, 3) if length >= 16 else (3, 2)  # the 8-long images need smaller kernels
+    size = "tiny" if fast else "default"
+    trials, Y, categories = load_trials(size, random_state=seed)
+    groups = np.asarray(trials.groups)
+    splits = [
+        object_train_test_split(
+            groups, test_size=0.3 if fast else 10 / 56, stratify=Y[:, HEADS.index("category")], random_state=seed + r
+        )
+        for r in range(n_splits)
+    ]
+    scores: dict[str, list[dict[str, float]]] = {name: [] for name in chosen}
+    models: dict[str, dict] = {}
+    images = None
+    for r, name in progress([(r, n) for r in range(n_splits) for n in chosen], desc="haptic-image splits x layouts"):
+        train, test = splits[r]
+        if name == chosen[0]:
+            check_object_disjoint(groups[train], groups[test])
+            images = _split_images(trials, Y, train, test, augment=augment)
+        X_train, Y_train, g_train, X_test, Y_test = images(LAYOUTS[name][0])
+        heads = LAYOUTS[name][1]
+        cols = [HEADS.index(h) for h in heads]
         est = HapticImageCNNClassifier(
-            kernels=kernels,
+            kernels=(5, 3) if X_train.shape[2] >= 16 else (3, 2),  # the 8-long images need smaller kernels
             max_epochs=2 if fast else 60,
             patience=10,
-            random_state=seed,
+            random_state=seed + r,
             classes=[list(range(HEAD_CLASSES[h])) for h in heads],
         )
-        est.fit(Xl[train], Y[train][:, cols], groups=groups[train])
-        pred = est.predict(Xl[test]).reshape(len(test), -1)
-        f1 = {
-            h: round(100 * f1_score(Y[test][:, c], pred[:, j], average="weighted", zero_division=0), 1)
-            for j, (h, c) in enumerate(zip(heads, cols))
+        est.fit(X_train, Y_train[:, cols], groups=g_train)
+        pred = est.predict(X_test).reshape(len(X_test), -1)
+        scores[name].append(
+            {
+                h: 100 * f1_score(Y_test[:, c], pred[:, j], average="weighted", zero_division=0)
+                for j, (h, c) in enumerate(zip(heads, cols))
+            }
+        )
+        models[name] = {
+            "image_shape": list(X_train.shape[1:]),
+            "n_parameters": est.n_parameters_,
+            "n_train_images": len(X_train),
+            "n_test_images": len(X_test),
         }
+    table = {}
+    for name in chosen:
+        heads = LAYOUTS[name][1]
+        f1 = {h: round(float(np.mean([s[h] for s in scores[name]])), 1) for h in heads}
         table[name] = {
-            "image_shape": list(Xl.shape[1:]),
+            **models[name],
             "weighted_f1": f1,
+            "weighted_f1_std": {h: round(float(np.std([s[h] for s in scores[name]])), 1) for h in heads},
+            "per_split": [{h: round(v, 1) for h, v in s.items()} for s in scores[name]],
             "average": round(float(np.mean(list(f1.values()))), 1),
             "published_f1": PUBLISHED[name],
-            "n_parameters": est.n_parameters_,
-            "n_epochs": est.n_epochs_,
         }
     summary = {name: {"ours": row["weighted_f1"], "published": row["published_f1"]} for name, row in table.items()}
+    n_test_objects = [len(np.unique(groups[test])) for _, test in splits]
     results = {
-        **run_record({"fast": fast, "layouts": list(chosen), "n_cases": int(len(X))}, seed),
+        **run_record(
+            {
+                "fast": fast,
+                "layouts": list(chosen),
+                "augment": augment,
+                "n_splits": n_splits,
+                "n_trials": int(len(trials)),
+                "max_epochs": 2 if fast else 60,
+            },
+            seed,
+        ),
         "reproduction": "haptic-images",
-        "data": loaded["source"],
-        "split": f"object split: {len(np.unique(groups[train]))} training objects, "
-        f"{len(np.unique(groups[test]))} test objects, every category on both sides (paper 001: 46 / 10)",
-        "electrode_pca": electrode_pca,
-        "split_manifest": split_manifest(None, groups=groups, folds=[(train, test)]),
+        "data": f"hapticlearn.sim.simulate('phac', size={size!r}, random_state={seed}) without stone and glass",
+        "categories": categories,
+        "split": f"{n_splits} object split(s) of {len(np.unique(groups))} objects, {n_test_objects} held out, every "
+        "category on both sides (paper 001: one split, 46 / 10); both BioTacs of a trial are instances on its side",
+        "augmentation": "five sub-sampled copies of every training trial, test trials once (offset 0)"
+        if augment
+        else "none (every trial sub-sampled once, at offset 0)",
+        "preprocessing": "TrimCompress, ElectrodePCA and the augmentation fitted on the training objects only",
+        "split_manifest": split_manifest(None, groups=groups, folds=splits),
         "results": table,
         "summary": summary,
         "wall_time_s": time.perf_counter() - start,

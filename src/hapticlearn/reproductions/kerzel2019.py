@@ -28,10 +28,14 @@ PUBLISHED = {
 PUBLISHED_STD = {"position": 0.022, "current": 0.038, "tactile": 0.022, "cnn": 0.029, "lstm": 0.058, "mlp": 0.021}
 
 
+#: training settings of the full mode; the paper stops on validation accuracy with patience 50
+TRAINING = {"max_epochs": 150, "patience": 20}
+
+
 def _models(fast: bool, seed: int) -> dict[str, Any]:
     from ..models.torch import NicoCNNClassifier, NicoLSTMClassifier, NicoMLPClassifier
 
-    common = {"max_epochs": 2 if fast else 150, "patience": 20, "random_state": seed}
+    common = {**TRAINING, "max_epochs": 2 if fast else TRAINING["max_epochs"], "random_state": seed}
     return {
         "position": NicoCNNClassifier(channels="position", **common),
         "current": NicoCNNClassifier(channels="current", **common),
@@ -74,9 +78,10 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
     for name, template in progress(list(estimators.items()), desc="kerzel2019 models"):
         from sklearn.base import clone
 
-        accs, cm = [], np.zeros((len(classes), len(classes)), dtype=int)
+        accs, n_epochs, cm = [], [], np.zeros((len(classes), len(classes)), dtype=int)
         for train, test in folds:
             est = clone(template).set_params(classes=classes).fit(X[train], y[train])
+            n_epochs.append(est.n_epochs_)
             pred = est.predict(X[test])
             accs.append(float(np.mean(pred == y[test])))
             cm += confusion_matrix(y[test], pred, labels=classes)
@@ -87,6 +92,7 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
             "published_accuracy": PUBLISHED[name],
             "published_std": PUBLISHED_STD[name],
             "n_parameters": int(est.n_parameters_),
+            "n_epochs": n_epochs,
             "confusion_matrix": cm.tolist(),
         }
     summary = {
@@ -94,7 +100,16 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
         for name, row in table.items()
     }
     results = {
-        **run_record({"fast": fast, "n_splits": n_splits, "n_cases": int(len(X)), "models": list(estimators)}, seed),
+        **run_record(
+            {
+                "fast": fast,
+                "n_splits": n_splits,
+                "n_cases": int(len(X)),
+                "models": list(estimators),
+                "training": {k: getattr(template, k) for k in ("max_epochs", "patience", "batch_size", "optimizer")},
+            },
+            seed,
+        ),
         "reproduction": "kerzel2019",
         "data": loaded["source"],
         "split": f"{n_splits}-fold stratified CV over squeezes (classes are objects); 1/9 of each training fold "

@@ -21,6 +21,8 @@ from ._registry import register
 # The per-task scores of Figure 9 and the counts of Table 6 are in figures the text does not carry;
 # the text states MMM's exact-match advantage of 5-10 % over the other methods.
 PUBLISHED = {"exact_match_gain_of_mmm": "5-10 % higher than the other methods (section VI)"}
+#: full-mode epochs with Adam at lr 1e-3 (the paper: 250 epochs at lr 2e-5, batch 4)
+MAX_EPOCHS = 40
 
 
 def _partition(groups: np.ndarray, n_test_per_object: int, rng: np.random.Generator):
@@ -54,9 +56,19 @@ def _scores(Y: np.ndarray, proba: np.ndarray, pred: np.ndarray, slices: dict[str
     default_data="simulated PHAC and VHAC presets",
 )
 def run(
-    out_dir, *, data=None, fast: bool = False, seed: int = 0, presets=("phac2", "vhac"), n_repeats: int | None = None
+    out_dir,
+    *,
+    data=None,
+    fast: bool = False,
+    seed: int = 0,
+    presets=("phac2", "vhac"),
+    n_repeats: int | None = None,
+    image_size: int = 32,
 ) -> dict:
-    """Run the reproduction into ``out_dir``; ``fast``: tiny presets, one repeat, 2 epochs (the paper: 5 repeats)."""
+    """Run the reproduction into ``out_dir``; ``fast``: tiny presets, one repeat, 2 epochs (the paper: 5 repeats).
+
+    ``image_size``: the side the simulated 64 x 64 photos are sub-sampled to for the small visual CNN.
+    """
     from ..evaluation import split_manifest
     from ..models.torch import MultitaskClassifier
     from ..models.torch._multitask import MULTITASK_METHODS
@@ -73,7 +85,7 @@ def run(
     table: dict = {}
     sources = {}
     for preset in presets:
-        loaded = load_mmm_arrays(preset, "tiny" if fast else "default", random_state=seed)
+        loaded = load_mmm_arrays(preset, "tiny" if fast else "default", image_size=image_size, random_state=seed)
         sources[preset] = loaded["source"]
         X = {"tactile": loaded["tactile"], "image": loaded["image"]}
         Y, groups, tasks = loaded["Y"], loaded["groups"], loaded["tasks"]
@@ -88,7 +100,7 @@ def run(
                     method=method,
                     tasks=tasks,
                     visual="small",
-                    max_epochs=2 if fast else 40,
+                    max_epochs=2 if fast else MAX_EPOCHS,
                     lr=1e-3,
                     batch_size=16,
                     patience=None,
@@ -108,7 +120,8 @@ def run(
         partition = "1:7 (one of eight pairs per object tested)" if preset == "phac2" else "1:9 (two of twenty)"
         table[preset] = {
             "partition": partition,
-            "n_cases": int(len(Y)),
+            "n_pairs": int(len(Y)),
+            "pairs_per_object": per_object,
             "split_manifest": split_manifest(None, groups=groups, folds=partitions),
             "methods": rows,
         }
@@ -120,7 +133,16 @@ def run(
         for p, t in table.items()
     }
     results = {
-        **run_record({"fast": fast, "presets": list(presets), "n_repeats": n_repeats}, seed),
+        **run_record(
+            {
+                "fast": fast,
+                "presets": list(presets),
+                "n_repeats": n_repeats,
+                "image_size": image_size,
+                "max_epochs": 2 if fast else MAX_EPOCHS,
+            },
+            seed,
+        ),
         "reproduction": "mmm",
         "data": sources,
         "visual_branch": "small CNN from scratch (EfficientNet-Lite0 stands in for DenseNet169/MINC-2500 on real "

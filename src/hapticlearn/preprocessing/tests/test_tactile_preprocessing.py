@@ -315,6 +315,13 @@ def test_force_norm_golden_and_scaling():
     values = np.concatenate([t.signal("grasp", "nico_hand").data for t in scaled], axis=1)
     np.testing.assert_allclose(values.min(axis=1), -1)
     np.testing.assert_allclose(values.max(axis=1), 1)
+    odd = Trial(
+        {"grasp": {"nico_hand": Signal(np.zeros((2, 52)), 1.0, ("force_x", "force_y"))}},
+        trial_id="odd",
+        object_id="ball",
+    )
+    with pytest.raises(ValueError, match=r"trial 'odd', EP 'grasp', 'nico_hand' lacks channels \['force_z'\]"):
+        fn.transform(TrialSet([*trials, odd]))
 
 
 def test_finger_concatenation():
