@@ -9,7 +9,7 @@ from ._image_input import collect_images, image_keys
 from ._images import Blot, CentreCrop, Greyscale, ImageAugmentation, ImageResize, blot_mask
 from ._tactile_augment import SubsampleAugmenter, subsample_augment
 from ._tactile_channels import FingerConcatenation, ForceNorm
-from ._tactile_images import HAPTIC_IMAGE_LAYOUTS, HapticImage
+from ._tactile_images import HAPTIC_IMAGE_LAYOUTS, HapticImage, haptic_image_pipeline
 from ._tactile_pac import PACDownsampler, PACStableCrop, unroll_pac
 from ._tactile_pca import ElectrodePCA
 from ._tactile_resample import FixedLengthResampler, TrimCompress, resample_signal, subsample_to
@@ -25,6 +25,7 @@ __all__ = [
     "ForceNorm",
     "Greyscale",
     "HAPTIC_IMAGE_LAYOUTS",
+    "haptic_image_pipeline",
     "HapticImage",
     "ImageAugmentation",
     "ImageResize",

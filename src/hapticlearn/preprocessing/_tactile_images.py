@@ -12,7 +12,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._trialset import TrialSet
 from ._tactile_resample import resample_signal, subsample_to
 
-__all__ = ["HapticImage", "HAPTIC_IMAGE_LAYOUTS"]
+__all__ = ["HapticImage", "HAPTIC_IMAGE_LAYOUTS", "haptic_image_pipeline"]
 
 PHAC_EPS = ("squeeze", "hold", "slow_slide", "fast_slide")
 _ALL = ("PAC", "PDC", "TAC", "TDC", "PC1", "PC2", "PC3", "PC4")
@@ -129,3 +129,25 @@ class HapticImage(TransformerMixin, BaseEstimator):
         """Names of the image rows, ``ep__modality__channel``."""
         check_is_fitted(self, "row_names_")
         return self.row_names_.copy()
+
+
+def haptic_image_pipeline(layout: str = "32x32", *, finger: str = "biotac0", n_components: int = 4):
+    """Paper 001's processing of BioTac trials into haptic images (paper 000 follows it too).
+
+    :class:`TrimCompress` (every EP cut to its shortest *training* length, PAC's stable middle third
+    sub-sampled to it), :class:`ElectrodePCA` (``E1``–``E19`` → ``n_components``, one basis shared by the EPs)
+    and :class:`HapticImage` (``layout``, ``finger``). Fit it on training trials only. ``pipeline[:-1]`` is the
+    learned part, to share between fingers and layouts.
+    """
+    from sklearn.pipeline import Pipeline
+
+    from ._tactile_pca import ElectrodePCA
+    from ._tactile_resample import TrimCompress
+
+    return Pipeline(
+        [
+            ("trim", TrimCompress(n_timepoints=None, pac_crop=(1 / 3, 1 / 3), eps=list(PHAC_EPS))),
+            ("electrode_pca", ElectrodePCA(n_components=n_components, per_ep=False)),
+            ("image", HapticImage(layout=layout, finger=finger)),
+        ]
+    )

@@ -11,9 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from ..preprocessing import haptic_image_pipeline
 from ..sim import simulate
 
-__all__ = ["load_nico_arrays", "load_mmm_arrays"]
+__all__ = ["load_nico_arrays", "load_mmm_pairs", "load_mmm_arrays", "mmm_tactile"]
 
 _SIZES = {"tiny": 0, "default": 1}
 
@@ -70,31 +71,42 @@ def _pairs(trials):
     return trials[keep] if len(keep) < len(trials) else trials
 
 
-def _mmm_from_trials(trials, preset: str, image_size: int):
-    """Paired tactile / image cases and the merged colour, shape, material, category targets of paper 000."""
-    trials = _pairs(trials)
+def mmm_tactile(trials, preset: str, fit_rows=None) -> np.ndarray:
+    """The tactile input of paper 000 for paired ``trials``.
+
+    PHAC-2: 32 x 150 haptic images of BioTac 0 by the processing of Gao et al. that paper 000 follows
+    (:func:`~hapticlearn.preprocessing.haptic_image_pipeline`: PAC's stable part, every EP cut to its shortest
+    length, four electrode principal components), fitted on ``trials[fit_rows]`` (default: every trial).
+    VHAC: 4 x 300, PDC and PAC of both NumaTacs resampled to 300 samples (nothing is learned).
+    """
     if preset == "phac2":
-        eps = ["squeeze", "hold", "slow_slide", "fast_slide"]
-        X, names = trials.to_array(eps=eps, modalities=["biotac0", "biotac0_pac"], n_timepoints=150, return_names=True)
-        # electrodes 19 -> 4 by averaging four neighbouring groups (paper: "downsampled to 4 dimensions")
-        groups_of = (range(1, 6), range(6, 11), range(11, 15), range(15, 20))
-        blocks = []
-        for ep in eps:
-            idx = {n.split("/")[-1]: i for i, n in enumerate(names) if n.startswith(f"{ep}/")}
-            rows = [X[:, idx[c]] for c in ("PDC", "PAC", "TDC", "TAC")]
-            rows += [X[:, [idx[f"E{k}"] for k in g]].mean(axis=1) for g in groups_of]
-            blocks.append(np.stack(rows, axis=1))
-        tactile = np.concatenate(blocks, axis=1)
-        attributes = trials.multilabels["adjectives"]
-    else:
-        tactile = trials.to_array(eps="grasp", n_timepoints=300)
-        attributes = trials.multilabels["materials"]
+        fit = trials if fit_rows is None else trials[np.asarray(fit_rows)]
+        return haptic_image_pipeline("32x150").fit(fit).transform(trials).astype(np.float32)
+    return np.asarray(trials.to_array(eps="grasp", n_timepoints=300), dtype=np.float32)
+
+
+def load_mmm_pairs(
+    preset: str = "phac2", size: str = "tiny", *, image_size: int = 32, random_state: int = 0
+) -> dict[str, Any]:
+    """Visual-tactile pairs of paper 000: the paired ``trials``, photos ``(n, 3, s, s)``, merged targets ``Y``.
+
+    Touch ``k`` of an object is paired with its photo ``k``, and touches without a photo are left out (PHAC-2:
+    10 touches, 8 photos, 8 pairs per object, as in the paper). The 64 x 64 photos are sub-sampled to
+    ``image_size``. ``Y`` concatenates one-hot colour and shape (scored as multi-label), the attributes (PHAC-2:
+    24 adjectives; VHAC: 8 materials) and the category, which is the object as in the paper; ``tasks`` names
+    the blocks. :func:`mmm_tactile` makes the tactile input.
+    """
+    _check_size(size)
+    if preset not in ("phac2", "vhac"):
+        raise ValueError(f"preset must be 'phac2' or 'vhac', got {preset!r}")
+    sim_name = "phac" if preset == "phac2" else "vhac"
+    trials = _pairs(simulate(sim_name, size=size, random_state=random_state))
     groups = np.asarray(trials.groups)
     table = trials.objects.loc[groups]
     colour, colours = _one_hot(table["colour"].tolist())
     shape, shapes = _one_hot(table["shape"].tolist())
     category, objects = _one_hot(groups.tolist())  # the category is the object, as in paper 000
-    material = attributes.loc[groups].to_numpy(int)
+    material = trials.multilabels["adjectives" if preset == "phac2" else "materials"].loc[groups].to_numpy(int)
     images = []
     seen: dict[str, int] = {}
     for g in groups:
@@ -104,38 +116,29 @@ def _mmm_from_trials(trials, preset: str, image_size: int):
         img = np.asarray(views[sorted(views)[k]], dtype=np.float32)
         step = max(1, img.shape[0] // image_size)
         images.append(img[::step, ::step].transpose(2, 0, 1) / 255.0)
-    Y = np.hstack([colour, shape, material, category])
-    tasks = [
-        ("colour", len(colours), "multilabel"),
-        ("shape", len(shapes), "multilabel"),
-        ("material", material.shape[1], "multilabel"),
-        ("category", len(objects), "multiclass"),
-    ]
-    return np.asarray(tactile, dtype=np.float32), np.stack(images).astype(np.float32), Y, groups, tasks
+    return {
+        "trials": trials,
+        "image": np.stack(images).astype(np.float32),
+        "Y": np.hstack([colour, shape, material, category]),
+        "groups": groups,
+        "tasks": [
+            ("colour", len(colours), "multilabel"),
+            ("shape", len(shapes), "multilabel"),
+            ("material", material.shape[1], "multilabel"),
+            ("category", len(objects), "multiclass"),
+        ],
+        "source": f"hapticlearn.sim.simulate({sim_name!r}, size={size!r}, random_state={random_state})",
+    }
 
 
 def load_mmm_arrays(
     preset: str = "phac2", size: str = "tiny", *, image_size: int = 32, random_state: int = 0
 ) -> dict[str, Any]:
-    """Paired tactile ``(n, C, T)`` and image ``(n, 3, s, s)`` cases with the merged multi-hot targets of 000.
+    """:func:`load_mmm_pairs` with the tactile input ``(n, C, T)``, its preprocessing fitted on every pair.
 
-    PHAC-2: 32 x 150 (PDC, PAC, TDC, TAC and four electrode groups in each of four EPs, BioTac 0), the 24
-    adjectives; VHAC: 4 x 300 (PDC and PAC of both NumaTacs), the 8 material attributes. Touch ``k`` of an
-    object is paired with its photo ``k``, and touches without a photo are left out (PHAC-2: 10 touches, 8
-    photos, 8 pairs per object, as in the paper). The 64 x 64 photos are sub-sampled to ``image_size``.
-    Colour and shape are one-hot blocks scored as multi-label.
+    PHAC-2: 32 x 150; VHAC: 4 x 300 (see :func:`mmm_tactile`). Fitting the label-free preprocessing on every
+    pair is fine for a first look; the ``mmm`` reproduction refits it on each partition's training pairs.
     """
-    _check_size(size)
-    if preset not in ("phac2", "vhac"):
-        raise ValueError(f"preset must be 'phac2' or 'vhac', got {preset!r}")
-    sim_name = "phac" if preset == "phac2" else "vhac"
-    trials = simulate(sim_name, size=size, random_state=random_state)
-    tactile, images, Y, groups, tasks = _mmm_from_trials(trials, preset, image_size)
-    return {
-        "tactile": tactile,
-        "image": images,
-        "Y": Y,
-        "groups": groups,
-        "tasks": tasks,
-        "source": f"hapticlearn.sim.simulate({sim_name!r}, size={size!r}, random_state={random_state})",
-    }
+    data = load_mmm_pairs(preset, size, image_size=image_size, random_state=random_state)
+    data["tactile"] = mmm_tactile(data["trials"], preset)
+    return data

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..preprocessing import HapticImage, SubsampleAugmenter, haptic_image_pipeline
+from ..sim import simulate
 from ..utils import progress, run_record, write_json
 from ._registry import register
 
@@ -60,8 +62,6 @@ def load_trials(size: str = "default", *, random_state: int = 0):
     Returns ``(trials, Y, categories)``: ``Y`` has one column per head of :data:`HEADS` (grades minus one,
     the category as an index into ``categories``).
     """
-    from ..sim import simulate
-
     trials = simulate("phac", size=size, random_state=random_state)
     kept = trials.objects.index[~trials.objects["category"].isin(["stone", "glass"])]
     trials = trials[np.flatnonzero(np.isin(trials.groups, kept))]
@@ -75,24 +75,12 @@ def load_trials(size: str = "default", *, random_state: int = 0):
 
 
 def make_image_preprocessing():
-    """TrimCompress (PAC's middle third, every EP to its shortest training length) then ElectrodePCA (4)."""
-    from sklearn.pipeline import Pipeline
-
-    from ..preprocessing import ElectrodePCA, TrimCompress
-    from ..preprocessing._tactile_images import PHAC_EPS
-
-    return Pipeline(
-        [
-            ("trim", TrimCompress(n_timepoints=None, pac_crop=(1 / 3, 1 / 3), eps=list(PHAC_EPS))),
-            ("electrode_pca", ElectrodePCA(n_components=4, per_ep=False)),
-        ]
-    )
+    """The learned part of paper 001's processing (TrimCompress, ElectrodePCA), shared by fingers and layouts."""
+    return haptic_image_pipeline()[:-1]
 
 
 def finger_images(prepared, layout: str) -> np.ndarray:
     """Images of both BioTacs of every trial, BioTac 0's first: ``(2 * n_trials, rows, length)``."""
-    from ..preprocessing import HapticImage
-
     return np.concatenate([HapticImage(layout=layout, finger=f).fit_transform(prepared) for f in FINGERS]).astype(
         np.float32
     )
@@ -100,8 +88,6 @@ def finger_images(prepared, layout: str) -> np.ndarray:
 
 def _split_images(trials, Y, train, test, *, augment: bool):
     """Augment the training trials, fit the preprocessing on them, and return a layout -> arrays builder."""
-    from ..preprocessing import SubsampleAugmenter
-
     augmenter = SubsampleAugmenter(factor=5, n_offsets=None if augment else 1)
     train_trials, Y_train = augmenter.fit_resample(trials[train], Y[train])
     test_trials = augmenter.transform(trials[test])  # once, at offset 0

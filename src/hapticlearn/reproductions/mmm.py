@@ -72,7 +72,7 @@ def run(
     from ..evaluation import split_manifest
     from ..models.torch import MultitaskClassifier
     from ..models.torch._multitask import MULTITASK_METHODS
-    from ._neural_data import load_mmm_arrays
+    from ._neural_data import load_mmm_pairs, mmm_tactile
 
     if data is not None:
         raise ValueError("mmm runs on the simulated PHAC/VHAC presets; --data is not supported yet")
@@ -85,14 +85,18 @@ def run(
     table: dict = {}
     sources = {}
     for preset in presets:
-        loaded = load_mmm_arrays(preset, "tiny" if fast else "default", image_size=image_size, random_state=seed)
+        loaded = load_mmm_pairs(preset, "tiny" if fast else "default", image_size=image_size, random_state=seed)
         sources[preset] = loaded["source"]
-        X = {"tactile": loaded["tactile"], "image": loaded["image"]}
         Y, groups, tasks = loaded["Y"], loaded["groups"], loaded["tasks"]
         per_object = int(np.unique(groups, return_counts=True)[1].min())
         n_test = 1 if preset == "phac2" else max(1, int(round(per_object / 10)))  # 1:7 of 8, 1:9 of 20
         rows = {}
         partitions = [_partition(groups, n_test, np.random.default_rng(seed + r)) for r in range(n_repeats)]
+        # the tactile preprocessing (PHAC-2: electrode PCA, EP lengths) is fitted on each partition's training pairs
+        inputs = [
+            {"tactile": mmm_tactile(loaded["trials"], preset, fit_rows=train), "image": loaded["image"]}
+            for train, _ in partitions
+        ]
         for method in progress(list(MULTITASK_METHODS), desc=f"mmm {preset}"):
             repeats = []
             for r, (train, test) in enumerate(partitions):  # the same partitions for every method
@@ -107,8 +111,8 @@ def run(
                     validation_fraction=0,
                     random_state=seed + r,
                 )
-                Xtr = {k: v[train] for k, v in X.items()}
-                Xte = {k: v[test] for k, v in X.items()}
+                Xtr = {k: v[train] for k, v in inputs[r].items()}
+                Xte = {k: v[test] for k, v in inputs[r].items()}
                 est.fit(Xtr, Y[train])
                 repeats.append(_scores(Y[test], est.predict_proba(Xte), est.predict(Xte), est.task_slices()))
             keys = repeats[0].keys()
@@ -117,7 +121,8 @@ def run(
                 **{f"{k}_std": float(np.nanstd([s[k] for s in repeats])) for k in keys},
                 "n_parameters": est.n_parameters_,
             }
-        partition = "1:7 (one of eight pairs per object tested)" if preset == "phac2" else "1:9 (two of twenty)"
+        paper = "1:7, one of eight" if preset == "phac2" else "1:9, two of twenty"
+        partition = f"{n_test} of {per_object} pairs per object tested (paper: {paper})"
         table[preset] = {
             "partition": partition,
             "n_pairs": int(len(Y)),
@@ -145,6 +150,8 @@ def run(
         ),
         "reproduction": "mmm",
         "data": sources,
+        "tactile_input": "PHAC-2: 32 x 150 haptic images by paper 001's processing (which paper 000 follows), "
+        "fitted on each partition's training pairs; VHAC: PDC and PAC of both NumaTacs resampled to 300",
         "visual_branch": "small CNN from scratch (EfficientNet-Lite0 stands in for DenseNet169/MINC-2500 on real "
         "images; DenseNet169-on-MINC cannot be had here)",
         "published": PUBLISHED,

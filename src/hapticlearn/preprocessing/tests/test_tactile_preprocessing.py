@@ -293,6 +293,22 @@ def test_haptic_image_rows_are_the_signals(prepared):
         HapticImage().fit(_phac_like(2)).transform(_phac_like(2))
 
 
+def test_haptic_image_pipeline_is_paper_001_processing_fitted_on_training_trials(ts):
+    from hapticlearn.preprocessing import haptic_image_pipeline
+
+    train, test = ts[:6], ts[6:]
+    pipeline = haptic_image_pipeline("32x32").fit(train)
+    assert [name for name, _ in pipeline.steps] == ["trim", "electrode_pca", "image"]
+    assert pipeline.named_steps["trim"].lengths_["squeeze"] == 150  # the shortest *training* squeeze
+    assert pipeline.named_steps["trim"].pac_crop == (1 / 3, 1 / 3)
+    assert list(pipeline.named_steps["electrode_pca"].components_) == ["*/biotac0"]  # one basis for all EPs
+    X = pipeline.transform(test)
+    assert X.shape == (2, 32, 32) and np.isfinite(X).all()
+    learned = pipeline[:-1].transform(test)
+    assert learned[0].signal("hold", "biotac0").ch_names[-4:] == ("PC1", "PC2", "PC3", "PC4")
+    np.testing.assert_allclose(X, HapticImage(layout="32x32").fit_transform(learned))
+
+
 # -- derived channels ---------------------------------------------------------------------------------------
 def test_force_norm_golden_and_scaling():
     X = np.array([[[3.0, 0.0], [4.0, 0.0], [0.0, 2.0]]])

@@ -115,3 +115,18 @@ def test_cli_passes_a_reproductions_own_options(tmp_path):
     assert bad.exit_code == 1 and "KEY=VALUE" in bad.output
     listing = runner.invoke(app, ["reproduce", "--list"])
     assert "-O n_splits=...  (default 1)" in listing.output
+
+
+def test_mmm_tactile_input_uses_paper_001_processing_fitted_on_the_given_rows():
+    from hapticlearn.preprocessing import haptic_image_pipeline
+    from hapticlearn.reproductions._neural_data import load_mmm_pairs, mmm_tactile
+
+    data = load_mmm_pairs("phac2", "tiny", random_state=0)
+    trials, train = data["trials"], np.arange(0, len(data["Y"]), 2)
+    X = mmm_tactile(trials, "phac2", fit_rows=train)
+    assert X.shape == (len(trials), 32, 150) and X.dtype == np.float32 and np.isfinite(X).all()
+    np.testing.assert_allclose(X, haptic_image_pipeline("32x150").fit(trials[train]).transform(trials), rtol=1e-6)
+    assert not np.allclose(X, mmm_tactile(trials, "phac2"))  # the fit rows shape the electrode components
+    vhac = load_mmm_pairs("vhac", "tiny", random_state=0)
+    assert mmm_tactile(vhac["trials"], "vhac").shape == (len(vhac["Y"]), 4, 300)
+    assert data["image"].shape[1:] == (3, 32, 32) and data["Y"].shape[0] == len(trials)
