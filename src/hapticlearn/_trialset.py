@@ -309,7 +309,10 @@ class TrialSet:
 
     @classmethod
     def concatenate(cls, trialsets: Sequence[TrialSet]) -> TrialSet:
-        """Join TrialSets; object tables and multilabel tables are merged (they must agree)."""
+        """Join TrialSets; object, multilabel tables and object images are merged (they must agree).
+
+        Provenance entries are merged too: a key whose values differ keeps every value, joined by ``" | "``.
+        """
         if not trialsets:
             raise ValueError("nothing to concatenate")
         objects = _merge_tables([ts.objects for ts in trialsets], "objects table")
@@ -323,13 +326,22 @@ class TrialSet:
         images: dict[str, dict] = {}
         for ts in trialsets:
             for obj, views in ts.object_images.items():
-                images.setdefault(obj, {}).update(views)
+                merged = images.setdefault(obj, {})
+                for view, image in views.items():
+                    if view in merged and merged[view] is not image and not np.array_equal(merged[view], image):
+                        raise ValueError(f"object {obj!r} has two different images named {view!r}; rename one")
+                    merged[view] = image
+        provenance: dict[str, str] = {}
+        for ts in trialsets:  # a key whose values differ keeps them all, in order
+            for key, value in ts.provenance.items():
+                values = provenance.get(key, "").split(" | ") if key in provenance else []
+                provenance[key] = " | ".join(values if value in values else [*values, value])
         return cls(
             [t for ts in trialsets for t in ts],
             objects=objects,
             multilabels=multilabels,
             object_images=images,
-            provenance=trialsets[0].provenance,
+            provenance=provenance,
         )
 
     # -- arrays and labels ------------------------------------------------------------------

@@ -54,6 +54,7 @@ def _models(fast: bool, seed: int) -> dict[str, Any]:
 )
 def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[str, ...] | None = None) -> dict:
     """Run the reproduction into ``out_dir``; ``fast`` uses the tiny preset, 2 folds and 2 epochs."""
+    from sklearn.base import clone
     from sklearn.metrics import confusion_matrix
     from sklearn.model_selection import StratifiedKFold
 
@@ -76,8 +77,6 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
         estimators = {k: v for k, v in estimators.items() if k in models}
     table: dict[str, Any] = {}
     for name, template in progress(list(estimators.items()), desc="kerzel2019 models"):
-        from sklearn.base import clone
-
         accs, n_epochs, cm = [], [], np.zeros((len(classes), len(classes)), dtype=int)
         for train, test in folds:
             est = clone(template).set_params(classes=classes).fit(X[train], y[train])

@@ -60,6 +60,23 @@ def test_concatenate_merges_complementary_columns_and_views():
     assert set(joined.object_images["o0"]) == {"front", "side"}
 
 
+def test_concatenate_merges_provenance_and_refuses_clashing_images():
+    a = _set([("t0", "o0")], category=["foam"])
+    b = _set([("t1", "o1")], category=["metal"])
+    a.provenance.update(source="lab A", licence="CC-BY-4.0")
+    b.provenance.update(source="lab B", licence="CC-BY-4.0", robot="PR2")
+    c = _set([("t2", "o2")], category=["cork"])
+    c.provenance.update(source="lab A")
+    joined = TrialSet.concatenate([a, b, c])
+    assert joined.provenance == {"source": "lab A | lab B", "licence": "CC-BY-4.0", "robot": "PR2"}
+    a.object_images["o0"] = {"front": np.zeros((2, 2))}
+    b.object_images["o0"] = {"front": np.zeros((2, 2))}
+    assert TrialSet.concatenate([a, b]).object_images["o0"]["front"].shape == (2, 2)  # equal images are fine
+    b.object_images["o0"] = {"front": np.ones((2, 2))}
+    with pytest.raises(ValueError, match="object 'o0' has two different images named 'front'"):
+        TrialSet.concatenate([a, b])
+
+
 def test_from_arrays_refuses_too_few_trial_ids():
     arrays = {"squeeze/biotac0": np.zeros((3, 1, 4))}
     with pytest.raises(ValueError, match="2 trial_ids for 3 object_ids"):
