@@ -132,22 +132,27 @@ class HapticImage(TransformerMixin, BaseEstimator):
 
 
 def haptic_image_pipeline(layout: str = "32x32", *, finger: str = "biotac0", n_components: int = 4):
-    """Paper 001's processing of BioTac trials into haptic images (paper 000 follows it too).
+    """Paper 001's processing of BioTac trials into haptic images, in its order (§3.2, §3.3, §3.5, §3.6).
 
-    :class:`TrimCompress` (every EP cut to its shortest *training* length, PAC's stable middle third
-    sub-sampled to it), :class:`ElectrodePCA` (``E1``–``E19`` → ``n_components``, one basis shared by the EPs)
-    and :class:`HapticImage` (``layout``, ``finger``). Fit it on training trials only. ``pipeline[:-1]`` is the
-    learned part, to share between fingers and layouts.
+    :class:`SignalStandardScaler` (eq. 1: z-score per signal type and EP), :class:`ElectrodePCA`
+    (``E1``–``E19`` → ``n_components``, one basis shared by the EPs), :class:`TrimCompress` (every EP cut to
+    its shortest *training* length; PAC's stable middle third sub-sampled to it) and :class:`HapticImage`
+    (``layout``, ``finger``). Paper 000 cites the earlier processing of Gao et al. 2016, which this
+    approximates (it down-samples the whole PAC to 100 Hz instead of keeping its middle third). Fit on training
+    trials only; ``pipeline[:-1]`` is the learned part, to share between fingers and layouts. The augmentation of
+    §3.4 (:class:`SubsampleAugmenter`) multiplies trials, so it runs before the pipeline.
     """
     from sklearn.pipeline import Pipeline
 
     from ._tactile_pca import ElectrodePCA
     from ._tactile_resample import TrimCompress
+    from ._tactile_scaling import SignalStandardScaler
 
     return Pipeline(
         [
-            ("trim", TrimCompress(n_timepoints=None, pac_crop=(1 / 3, 1 / 3), eps=list(PHAC_EPS))),
+            ("normalise", SignalStandardScaler(per="signal_type")),
             ("electrode_pca", ElectrodePCA(n_components=n_components, per_ep=False)),
+            ("trim", TrimCompress(n_timepoints=None, pac_crop=(1 / 3, 1 / 3), eps=list(PHAC_EPS))),
             ("image", HapticImage(layout=layout, finger=finger)),
         ]
     )

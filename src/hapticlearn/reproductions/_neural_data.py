@@ -7,6 +7,7 @@ Each loader simulates the paper's preset with :func:`hapticlearn.sim.simulate` a
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
@@ -56,27 +57,37 @@ def _one_hot(values) -> tuple[np.ndarray, list[str]]:
     return np.array([[int(v == n) for n in names] for v in values], dtype=int), names
 
 
+def _touch_index(groups) -> np.ndarray:
+    """Position of every touch among its object's touches, in trial order (0, 1, 2, ... per object)."""
+    seen: dict[str, int] = {}
+    index = []
+    for g in groups:
+        index.append(seen.get(g, 0))
+        seen[g] = index[-1] + 1
+    return np.asarray(index, dtype=int)
+
+
+def _photo_names(views) -> list[str]:
+    """An object's photo names in natural order (``view2`` before ``view10``)."""
+    return sorted(views, key=lambda name: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)])
+
+
 def _pairs(trials):
     """Pair touch ``k`` of every object with its photo ``k``; touches beyond the object's photos are left out.
 
     Paper 000: a PHAC-2 object has 10 touches but 8 photos, "thus only eight valid pairs".
     """
-    seen: dict[str, int] = {}
-    keep = []
-    for i, g in enumerate(trials.groups):
-        k = seen.get(g, 0)
-        seen[g] = k + 1
-        if k < len(trials.object_images[g]):
-            keep.append(i)
+    index = _touch_index(trials.groups)
+    keep = [i for i, (g, k) in enumerate(zip(trials.groups, index)) if k < len(trials.object_images[g])]
     return trials[keep] if len(keep) < len(trials) else trials
 
 
 def mmm_tactile(trials, preset: str, fit_rows=None) -> np.ndarray:
     """The tactile input of paper 000 for paired ``trials``.
 
-    PHAC-2: 32 x 150 haptic images of BioTac 0 by the processing of Gao et al. that paper 000 follows
-    (:func:`~hapticlearn.preprocessing.haptic_image_pipeline`: PAC's stable part, every EP cut to its shortest
-    length, four electrode principal components), fitted on ``trials[fit_rows]`` (default: every trial).
+    PHAC-2: 32 x 150 haptic images of BioTac 0 by paper 001's processing
+    (:func:`~hapticlearn.preprocessing.haptic_image_pipeline`), which approximates the Gao et al. 2016
+    processing paper 000 cites, fitted on ``trials[fit_rows]`` (default: every trial).
     VHAC: 4 x 300, PDC and PAC of both NumaTacs resampled to 300 samples (nothing is learned).
     """
     if preset == "phac2":
@@ -91,10 +102,10 @@ def load_mmm_pairs(
     """Visual-tactile pairs of paper 000: the paired ``trials``, photos ``(n, 3, s, s)``, merged targets ``Y``.
 
     Touch ``k`` of an object is paired with its photo ``k``, and touches without a photo are left out (PHAC-2:
-    10 touches, 8 photos, 8 pairs per object, as in the paper). The 64 x 64 photos are sub-sampled to
-    ``image_size``. ``Y`` concatenates one-hot colour and shape (scored as multi-label), the attributes (PHAC-2:
-    24 adjectives; VHAC: 8 materials) and the category, which is the object as in the paper; ``tasks`` names
-    the blocks. :func:`mmm_tactile` makes the tactile input.
+    10 touches, 8 photos, 8 pairs per object, as in the paper). The simulated 64 x 64 photos are sub-sampled
+    to ``image_size`` (a divisor of 64; default 32). ``Y`` concatenates one-hot colour and shape (scored as
+    multi-label), the attributes (PHAC-2: 24 adjectives; VHAC: 8 materials) and the category, which is the
+    object as in the paper; ``tasks`` names the blocks. :func:`mmm_tactile` makes the tactile input.
     """
     _check_size(size)
     if preset not in ("phac2", "vhac"):
@@ -108,14 +119,12 @@ def load_mmm_pairs(
     category, objects = _one_hot(groups.tolist())  # the category is the object, as in paper 000
     material = trials.multilabels["adjectives" if preset == "phac2" else "materials"].loc[groups].to_numpy(int)
     images = []
-    seen: dict[str, int] = {}
-    for g in groups:
+    for g, k in zip(groups, _touch_index(groups)):
         views = trials.object_images[g]
-        k = seen.get(g, 0)
-        seen[g] = k + 1
-        img = np.asarray(views[sorted(views)[k]], dtype=np.float32)
-        step = max(1, img.shape[0] // image_size)
-        images.append(img[::step, ::step].transpose(2, 0, 1) / 255.0)
+        img = np.asarray(views[_photo_names(views)[k]], dtype=np.float32)
+        if image_size < 1 or img.shape[0] % image_size or img.shape[1] % image_size:
+            raise ValueError(f"image_size={image_size} must divide the {img.shape[0]} x {img.shape[1]} photos")
+        images.append(img[:: img.shape[0] // image_size, :: img.shape[1] // image_size].transpose(2, 0, 1) / 255.0)
     return {
         "trials": trials,
         "image": np.stack(images).astype(np.float32),

@@ -4,12 +4,11 @@ The five multi-modal image layouts (Table V) and the single-modal images (Tables
 the five-head CNN on the object split of 001 (about 10 of 56 objects held out, every category on both
 sides), weighted F1 per head beside the published figures.
 
-The images are built by the library's transformers, each fitted on the training objects only:
-:class:`~hapticlearn.preprocessing.SubsampleAugmenter` (§3.4, five sub-sampled copies of every training
-trial; test trials once, at offset 0), :class:`~hapticlearn.preprocessing.TrimCompress` (§3.5, every EP cut
-to its shortest training length, PAC's stable middle third), :class:`~hapticlearn.preprocessing.ElectrodePCA`
-(§3.3, four components) and :class:`~hapticlearn.preprocessing.HapticImage` (§3.6). As in the paper, the
-two BioTacs of a trial are two instances, and the stone and glass objects are dropped (too few).
+The images are built by the library's transformers: :func:`~hapticlearn.preprocessing.subsample_augment`
+(§3.4, five sub-sampled copies of every trial, training and test alike as in the paper's 4,600 / 1,000
+images) and :func:`~hapticlearn.preprocessing.haptic_image_pipeline` (§3.2 normalisation, §3.3 electrode
+PCA, §3.5 trimming, §3.6 images), fitted on the training objects only. As in the paper, the two BioTacs of a
+trial are two instances, and the stone and glass objects are dropped (too few).
 """
 
 from __future__ import annotations
@@ -19,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..preprocessing import HapticImage, SubsampleAugmenter, haptic_image_pipeline
+from ..preprocessing import HapticImage, haptic_image_pipeline, subsample_augment
 from ..sim import simulate
 from ..utils import progress, run_record, write_json
 from ._registry import register
@@ -75,7 +74,7 @@ def load_trials(size: str = "default", *, random_state: int = 0):
 
 
 def make_image_preprocessing():
-    """The learned part of paper 001's processing (TrimCompress, ElectrodePCA), shared by fingers and layouts."""
+    """The learned part of paper 001's processing, shared by the fingers and layouts of one split."""
     return haptic_image_pipeline()[:-1]
 
 
@@ -87,18 +86,23 @@ def finger_images(prepared, layout: str) -> np.ndarray:
 
 
 def _split_images(trials, Y, train, test, *, augment: bool):
-    """Augment the training trials, fit the preprocessing on them, and return a layout -> arrays builder."""
-    augmenter = SubsampleAugmenter(factor=5, n_offsets=None if augment else 1)
-    train_trials, Y_train = augmenter.fit_resample(trials[train], Y[train])
-    test_trials = augmenter.transform(trials[test])  # once, at offset 0
-    preprocessing = make_image_preprocessing().fit(train_trials)  # training objects only
-    train_prepared, test_prepared = preprocessing.transform(train_trials), preprocessing.transform(test_trials)
-    # two BioTacs, two instances
-    Y_train, Y_test = np.tile(Y_train, (2, 1)), np.tile(Y[test], (2, 1))
-    g_train = np.tile(np.asarray(train_trials.groups), 2)
+    """Augment both sides, fit the preprocessing on the training side, and return ``layout -> {side: (X, Y, g)}``.
 
-    def images(layout: str):
-        return finger_images(train_prepared, layout), Y_train, g_train, finger_images(test_prepared, layout), Y_test
+    Rows are BioTac 0's images of every (augmented) trial, then BioTac 1's, so ``Y`` and ``g`` are tiled twice.
+    """
+    offsets = range(5) if augment else [0]
+    groups = np.asarray(trials.groups)
+    sides = {}
+    for side, rows in (("train", train), ("test", test)):
+        X_aug, Y_aug, g_aug, _ = subsample_augment(
+            trials[rows], Y[rows], factor=5, offsets=offsets, groups=groups[rows]
+        )
+        sides[side] = (X_aug, np.tile(Y_aug, (2, 1)), np.tile(g_aug, 2))
+    preprocessing = make_image_preprocessing().fit(sides["train"][0])  # training objects only
+    prepared = {side: preprocessing.transform(X_aug) for side, (X_aug, _, _) in sides.items()}
+
+    def images(layout: str) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        return {side: (finger_images(prepared[side], layout), Yt, gt) for side, (_, Yt, gt) in sides.items()}
 
     return images
 
@@ -132,7 +136,7 @@ def run(
 
     if data is not None:
         raise ValueError("haptic-images runs on the simulated PHAC preset; --data is not supported yet")
-    chosen = tuple(LAYOUTS) if layouts is None else tuple(layouts)
+    chosen = tuple(LAYOUTS) if layouts is None else tuple(dict.fromkeys(layouts))
     unknown = sorted(set(chosen) - set(LAYOUTS))
     if unknown:
         raise ValueError(f"unknown layout(s) {unknown}; choose from {list(LAYOUTS)}")
@@ -151,49 +155,53 @@ def run(
         )
         for r in range(n_splits)
     ]
-    scores: dict[str, list[dict[str, float]]] = {name: [] for name in chosen}
+    per_split: dict[str, list[dict]] = {name: [] for name in chosen}
     models: dict[str, dict] = {}
-    images = None
-    for r, name in progress([(r, n) for r in range(n_splits) for n in chosen], desc="haptic-image splits x layouts"):
-        train, test = splits[r]
-        if name == chosen[0]:
-            check_object_disjoint(groups[train], groups[test])
-            images = _split_images(trials, Y, train, test, augment=augment)
-        X_train, Y_train, g_train, X_test, Y_test = images(LAYOUTS[name][0])
-        heads = LAYOUTS[name][1]
-        cols = [HEADS.index(h) for h in heads]
-        est = HapticImageCNNClassifier(
-            kernels=(5, 3) if X_train.shape[2] >= 16 else (3, 2),  # the 8-long images need smaller kernels
-            max_epochs=2 if fast else 60,
-            patience=10,
-            random_state=seed + r,
-            classes=[list(range(HEAD_CLASSES[h])) for h in heads],
-        )
-        est.fit(X_train, Y_train[:, cols], groups=g_train)
-        pred = est.predict(X_test).reshape(len(X_test), -1)
-        scores[name].append(
-            {
+    for r, (train, test) in enumerate(splits):
+        check_object_disjoint(groups[train], groups[test])
+        images = _split_images(trials, Y, train, test, augment=augment)
+        for name in progress(list(chosen), desc=f"haptic-image layouts, split {r + 1}/{n_splits}"):
+            layout, heads = LAYOUTS[name]
+            data = images(layout)
+            (X_train, Y_train, g_train), (X_test, Y_test, _) = data["train"], data["test"]
+            cols = [HEADS.index(h) for h in heads]
+            est = HapticImageCNNClassifier(
+                kernels=(5, 3) if X_train.shape[2] >= 16 else (3, 2),  # the 8-long images need smaller kernels
+                max_epochs=2 if fast else 60,
+                patience=10,
+                random_state=seed + r,
+                classes=[list(range(HEAD_CLASSES[h])) for h in heads],
+            )
+            est.fit(X_train, Y_train[:, cols], groups=g_train)
+            pred = est.predict(X_test).reshape(len(X_test), -1)
+            f1 = {
                 h: 100 * f1_score(Y_test[:, c], pred[:, j], average="weighted", zero_division=0)
                 for j, (h, c) in enumerate(zip(heads, cols))
             }
-        )
-        models[name] = {
-            "image_shape": list(X_train.shape[1:]),
-            "n_parameters": est.n_parameters_,
-            "n_train_images": len(X_train),
-            "n_test_images": len(X_test),
-        }
+            per_split[name].append(
+                {
+                    "weighted_f1": f1,
+                    "n_epochs": est.n_epochs_,
+                    "n_train_images": len(X_train),
+                    "n_test_images": len(X_test),
+                }
+            )
+            models[name] = {"image_shape": list(X_train.shape[1:]), "n_parameters": est.n_parameters_}
     table = {}
     for name in chosen:
         heads = LAYOUTS[name][1]
-        f1 = {h: round(float(np.mean([s[h] for s in scores[name]])), 1) for h in heads}
+        scores = [row["weighted_f1"] for row in per_split[name]]
+        f1 = {h: round(float(np.mean([s[h] for s in scores])), 1) for h in heads}
         table[name] = {
             **models[name],
             "weighted_f1": f1,
-            "weighted_f1_std": {h: round(float(np.std([s[h] for s in scores[name]])), 1) for h in heads},
-            "per_split": [{h: round(v, 1) for h, v in s.items()} for s in scores[name]],
+            "weighted_f1_std": {h: round(float(np.std([s[h] for s in scores])), 1) for h in heads},
             "average": round(float(np.mean(list(f1.values()))), 1),
             "published_f1": PUBLISHED[name],
+            "per_split": [
+                {**row, "weighted_f1": {h: round(v, 1) for h, v in row["weighted_f1"].items()}}
+                for row in per_split[name]
+            ],
         }
     summary = {name: {"ours": row["weighted_f1"], "published": row["published_f1"]} for name, row in table.items()}
     n_test_objects = [len(np.unique(groups[test])) for _, test in splits]
@@ -214,10 +222,12 @@ def run(
         "categories": categories,
         "split": f"{n_splits} object split(s) of {len(np.unique(groups))} objects, {n_test_objects} held out, every "
         "category on both sides (paper 001: one split, 46 / 10); both BioTacs of a trial are instances on its side",
-        "augmentation": "five sub-sampled copies of every training trial, test trials once (offset 0)"
+        "augmentation": "five sub-sampled copies of every trial, training and test, each test image scored (as the "
+        "paper's 1,000 test images)"
         if augment
         else "none (every trial sub-sampled once, at offset 0)",
-        "preprocessing": "TrimCompress, ElectrodePCA and the augmentation fitted on the training objects only",
+        "preprocessing": "haptic_image_pipeline (normalisation, electrode PCA, trimming) fitted on the training "
+        "objects only",
         "split_manifest": split_manifest(None, groups=groups, folds=splits),
         "results": table,
         "summary": summary,

@@ -93,10 +93,11 @@ def run(
         rows = {}
         partitions = [_partition(groups, n_test, np.random.default_rng(seed + r)) for r in range(n_repeats)]
         # the tactile preprocessing (PHAC-2: electrode PCA, EP lengths) is fitted on each partition's training pairs
-        inputs = [
-            {"tactile": mmm_tactile(loaded["trials"], preset, fit_rows=train), "image": loaded["image"]}
-            for train, _ in partitions
-        ]
+        if preset == "phac2":
+            tactile = [mmm_tactile(loaded["trials"], preset, fit_rows=train) for train, _ in partitions]
+        else:  # nothing learned: one array serves every partition
+            tactile = [mmm_tactile(loaded["trials"], preset)] * len(partitions)
+        inputs = [{"tactile": t, "image": loaded["image"]} for t in tactile]
         for method in progress(list(MULTITASK_METHODS), desc=f"mmm {preset}"):
             repeats = []
             for r, (train, test) in enumerate(partitions):  # the same partitions for every method
@@ -150,8 +151,9 @@ def run(
         ),
         "reproduction": "mmm",
         "data": sources,
-        "tactile_input": "PHAC-2: 32 x 150 haptic images by paper 001's processing (which paper 000 follows), "
-        "fitted on each partition's training pairs; VHAC: PDC and PAC of both NumaTacs resampled to 300",
+        "tactile_input": "PHAC-2: 32 x 150 haptic images by paper 001's processing (haptic_image_pipeline, "
+        "approximating the Gao et al. 2016 processing paper 000 cites), fitted on each partition's training pairs; "
+        "VHAC: PDC and PAC of both NumaTacs resampled to 300",
         "visual_branch": "small CNN from scratch (EfficientNet-Lite0 stands in for DenseNet169/MINC-2500 on real "
         "images; DenseNet169-on-MINC cannot be had here)",
         "published": PUBLISHED,

@@ -72,7 +72,7 @@ def test_reproduction_fits_its_preprocessing_on_training_objects_only(tmp_path, 
     row = res["results"]["PDCs (4x32)"]
     assert len(row["per_split"]) == 2
     for head in ("hardness", "category"):
-        values = [s[head] for s in row["per_split"]]
+        values = [s["weighted_f1"][head] for s in row["per_split"]]
         assert row["weighted_f1"][head] == pytest.approx(np.mean(values), abs=0.051)
         assert row["weighted_f1_std"][head] == pytest.approx(np.std(values), abs=0.051)
     with pytest.raises(ValueError, match="n_splits"):
@@ -108,7 +108,8 @@ def test_cli_passes_a_reproductions_own_options(tmp_path):
     res = json.loads((out / "results.json").read_text())
     assert res["config"]["layouts"] == ["8x32"] and res["config"]["augment"] is False
     (fold,) = res["split_manifest"]
-    assert res["results"]["8x32"]["n_train_images"] == 2 * fold["n_train"]  # no augmented copies
+    (split,) = res["results"]["8x32"]["per_split"]
+    assert split["n_train_images"] == 2 * fold["n_train"] and split["n_test_images"] == 2 * fold["n_test"]
     bad = runner.invoke(app, ["reproduce", "haptic-images", "--fast", "--out", str(tmp_path / "x"), "-O", "epochs=3"])
     assert bad.exit_code == 1 and "has no such option" in bad.output and "n_splits" in bad.output
     bad = runner.invoke(app, ["reproduce", "haptic-images", "--fast", "--out", str(tmp_path / "x"), "-O", "augment"])

@@ -270,9 +270,9 @@ def test_reproductions_run_in_fast_mode(tmp_path):
     assert res["results"]["32x8"]["image_shape"] == [32, 8] and res["results"]["PACs (4x32)"]["image_shape"] == [4, 32]
     (fold,) = res["split_manifest"]
     assert fold["test_objects"] and not fold["straddling_objects"]
-    # two BioTacs per trial; five sub-sampled copies of every training trial, test trials once
-    assert res["results"]["32x8"]["n_train_images"] == 2 * 5 * fold["n_train"]
-    assert res["results"]["32x8"]["n_test_images"] == 2 * fold["n_test"]
+    # two BioTacs per trial, five sub-sampled copies of every trial (as the paper's 4,600 / 1,000 images)
+    (split,) = res["results"]["32x8"]["per_split"]
+    assert split["n_train_images"] == 2 * 5 * fold["n_train"] and split["n_test_images"] == 2 * 5 * fold["n_test"]
     with pytest.raises(ValueError, match="unknown layout"):
         haptic_images.run(tmp_path / "h2", fast=True, layouts=("33x33",))
     res = mmm.run(tmp_path / "m", fast=True, presets=("vhac",))
