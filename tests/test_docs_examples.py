@@ -1,9 +1,9 @@
 """Every worked example in ``docs/`` runs, so the pages cannot drift from the code.
 
-The ```python blocks of a page run in order, in one namespace, in a temporary folder. A ```yaml block whose
-first line is ``# <path>`` is first written to that path (the page asks the reader to save it there). A
-fragment that cannot run on its own is fenced ```python notest. Pages that load a real corpus run where
-``../shared/datasets`` exists and skip with a reason elsewhere.
+The ```python blocks of a page run in order, in one namespace, in a temporary folder (fences start a
+line). A ```yaml block whose first line is ``# <path>.yaml`` is first written to that path (the page asks
+the reader to save it there). A fragment that cannot run on its own is fenced ```python notest. Pages that
+load a real corpus run where ``../shared/datasets`` exists and skip with a reason elsewhere.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATASETS = ROOT.parent / "shared" / "datasets"
 FENCE = re.compile(r"^```(\w+)([^\n]*)\n(.*?)^```", flags=re.S | re.M)
+YAML_PATH = re.compile(r"# \S+\.ya?ml")
 USES_REAL_DATA = re.compile(r"\bload_(pr2_biotac_hold|biotac_slide|vt60|phac2_penn_features)\(")
 
 
@@ -53,7 +54,7 @@ def test_worked_examples_run(page, tmp_path, monkeypatch):
     namespace = {"__name__": f"__docs_{page.stem}__"}
     for number, (lang, info, text) in enumerate(blocks, 1):
         first = text.splitlines()[0] if text else ""
-        if lang == "yaml" and first.startswith("# ") and "/" in first:
+        if lang == "yaml" and YAML_PATH.fullmatch(first):
             target = tmp_path / first[2:].strip()
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(text)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 from pathlib import Path
 from typing import Annotated
@@ -35,8 +36,8 @@ def register(app: typer.Typer) -> None:
             _load_all()
             for rep in REPRODUCTIONS.values():
                 console.print(f"[bold]{rep.name}[/] ({rep.paper}, data: {rep.default_data}): {rep.description}")
-                for key, default in rep.options().items():
-                    console.print(f"    -O {key}=...  (default {default!r})", highlight=False)
+                for key, param in rep.options().items():
+                    console.print(f"    -O {key}=...  (default {param.default!r})", highlight=False)
             return
         try:
             rep = get_reproduction(name)
@@ -53,8 +54,12 @@ def register(app: typer.Typer) -> None:
         console.print(f"results written to {out / 'results.json'}")
 
 
-def _parse_options(pairs: list[str], allowed: dict, name: str) -> dict:
-    """``["n_splits=5", "layouts=[32x32, 8x32]"]`` -> keyword arguments, values read as YAML."""
+def _parse_options(pairs: list[str], allowed: dict[str, inspect.Parameter], name: str) -> dict:
+    """``["n_splits=5", "layouts=[32x32, 8x32]"]`` -> keyword arguments.
+
+    Values are read as YAML and checked against the option's default: a bool option takes only true/false, an
+    int option only an integer, a tuple option (by default or annotation) a list, or one item as a 1-tuple.
+    """
     import yaml
 
     options = {}
@@ -65,6 +70,21 @@ def _parse_options(pairs: list[str], allowed: dict, name: str) -> dict:
             fail(f"--option {pair!r}: write it as KEY=VALUE")
         if key not in allowed:
             fail(f"--option {key!r}: {name} has no such option; it has {sorted(allowed) or 'none'}")
-        value = yaml.safe_load(text)
-        options[key] = tuple(value) if isinstance(value, list) else value
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as err:
+            fail(f"--option {key}: {text!r} is not a YAML value ({err.__class__.__name__})")
+        default = allowed[key].default
+        if isinstance(default, (tuple, list)) or "tuple" in str(allowed[key].annotation):
+            value = tuple(value) if isinstance(value, list) else (value,)
+        scalars = {"bool": bool, "int": int, "float": float, "str": str}
+        expected = type(default) if isinstance(default, tuple(scalars.values())) else None
+        if expected is None and default is None:  # e.g. "int | None": the first type named
+            expected = scalars.get(str(allowed[key].annotation).split("|")[0].strip())
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if value is None or (expected is not None and type(value) is not expected):
+            what = expected.__name__ if expected is not None else "a value"
+            fail(f"--option {key} expects {what}, got {text!r}")
+        options[key] = value
     return options

@@ -23,11 +23,11 @@ class Reproduction:
     default_data: str = "synthetic"
 
     def options(self) -> dict[str, Any]:
-        """The reproduction's own keyword options beyond ``data``, ``fast`` and ``seed``, with their defaults."""
+        """The reproduction's own keyword options beyond ``data``, ``fast`` and ``seed`` (``inspect.Parameter``)."""
         import inspect
 
         return {
-            p.name: p.default
+            p.name: p
             for p in inspect.signature(self.run).parameters.values()
             if p.kind is p.KEYWORD_ONLY and p.name not in ("data", "fast", "seed")
         }

@@ -296,14 +296,17 @@ def test_haptic_image_rows_are_the_signals(prepared):
 def test_haptic_image_pipeline_is_paper_001_processing_fitted_on_training_trials(ts):
     from hapticlearn.preprocessing import haptic_image_pipeline
 
-    train, test = ts[:6], ts[6:]
+    train, test = ts[2:], ts[:2]  # squeezes of 150 + 10 i samples: the test trials are the shortest
     pipeline = haptic_image_pipeline("32x32").fit(train)
-    assert [name for name, _ in pipeline.steps] == ["trim", "electrode_pca", "image"]
-    assert pipeline.named_steps["trim"].lengths_["squeeze"] == 150  # the shortest *training* squeeze
-    assert pipeline.named_steps["trim"].pac_crop == (1 / 3, 1 / 3)
+    assert [name for name, _ in pipeline.steps] == ["normalise", "electrode_pca", "trim", "image"]  # 001's order
+    assert pipeline.named_steps["trim"].lengths_["squeeze"] == 170  # the shortest *training* squeeze
     assert list(pipeline.named_steps["electrode_pca"].components_) == ["*/biotac0"]  # one basis for all EPs
     X = pipeline.transform(test)
     assert X.shape == (2, 32, 32) and np.isfinite(X).all()
+    assert pipeline.named_steps["trim"].n_padded_ > 0  # shorter test squeezes are padded, never refitted
+    normalised = pipeline[:1].transform(train)
+    pdc = np.concatenate([t.signal("hold", "biotac0").pick(["PDC"]).data[0] for t in normalised])
+    assert abs(pdc.mean()) < 1e-9 and abs(pdc.std() - 1) < 1e-9  # eq. 1 on the training trials
     learned = pipeline[:-1].transform(test)
     assert learned[0].signal("hold", "biotac0").ch_names[-4:] == ("PC1", "PC2", "PC3", "PC4")
     np.testing.assert_allclose(X, HapticImage(layout="32x32").fit_transform(learned))

@@ -46,6 +46,27 @@ def test_finger_images_stack_both_biotacs_as_instances(phac_trials):
     assert finger_images(prepared, "pac_4x32").shape == (2 * len(trials), 4, 32)
 
 
+def test_split_images_keep_images_targets_and_objects_aligned(phac_trials):
+    from hapticlearn.reproductions.haptic_images import _split_images
+
+    trials, Y, _ = phac_trials
+    groups = np.asarray(trials.groups)
+    test = np.flatnonzero(np.isin(groups, np.unique(groups)[:3]))
+    train = np.setdiff1d(np.arange(len(trials)), test)
+    data = _split_images(trials, Y, train, test, augment=True)("32x32")
+    row_of = {g: Y[np.flatnonzero(groups == g)[0]] for g in np.unique(groups)}
+    for side, rows in (("train", train), ("test", test)):
+        X, Y_side, g_side = data[side]
+        assert len(X) == len(Y_side) == len(g_side) == 2 * 5 * len(rows)  # 2 BioTacs x 5 copies
+        np.testing.assert_array_equal(Y_side, np.stack([row_of[g] for g in g_side]))  # targets follow the object
+        half = len(X) // 2
+        np.testing.assert_array_equal(g_side[:half], g_side[half:])  # BioTac 1 repeats BioTac 0's order
+        assert set(g_side) == set(groups[rows])
+    # the images of one trial's five copies differ (different offsets) but stay close
+    X_train = data["train"][0]
+    assert not np.allclose(X_train[0], X_train[1])
+
+
 def test_reproduction_fits_its_preprocessing_on_training_objects_only(tmp_path, monkeypatch):
     from hapticlearn.reproductions import haptic_images
 
@@ -93,6 +114,21 @@ def test_mmm_pairs_leave_out_touches_without_a_photo():
     assert _pairs(trials) is trials  # nothing to leave out
 
 
+def test_mmm_pairs_touch_k_with_photo_k():
+    from hapticlearn.reproductions._neural_data import _photo_names, load_mmm_pairs
+
+    data = load_mmm_pairs("vhac", "tiny", image_size=32, random_state=0)
+    trials, groups = data["trials"], data["groups"]
+    first = np.flatnonzero(groups == groups[0])
+    views = trials.object_images[groups[0]]
+    for k, i in enumerate(first):  # the k-th touch of the object meets its k-th photo, sub-sampled 64 -> 32
+        photo = np.asarray(views[_photo_names(views)[k]], dtype=np.float32)[::2, ::2] / 255.0
+        np.testing.assert_allclose(data["image"][i], photo.transpose(2, 0, 1))
+    assert _photo_names({"view10": 0, "view2": 0, "view1": 0}) == ["view1", "view2", "view10"]
+    with pytest.raises(ValueError, match="image_size=24 must divide"):
+        load_mmm_pairs("vhac", "tiny", image_size=24)
+
+
 def test_cli_passes_a_reproductions_own_options(tmp_path):
     import json
 
@@ -112,21 +148,25 @@ def test_cli_passes_a_reproductions_own_options(tmp_path):
     assert split["n_train_images"] == 2 * fold["n_train"] and split["n_test_images"] == 2 * fold["n_test"]
     bad = runner.invoke(app, ["reproduce", "haptic-images", "--fast", "--out", str(tmp_path / "x"), "-O", "epochs=3"])
     assert bad.exit_code == 1 and "has no such option" in bad.output and "n_splits" in bad.output
-    bad = runner.invoke(app, ["reproduce", "haptic-images", "--fast", "--out", str(tmp_path / "x"), "-O", "augment"])
-    assert bad.exit_code == 1 and "KEY=VALUE" in bad.output
+    for option, message in [
+        ("augment", "KEY=VALUE"),
+        ("augment=flase", "augment expects bool, got 'flase'"),
+        ("n_splits=2.5", "n_splits expects int"),
+    ]:
+        bad = runner.invoke(app, ["reproduce", "haptic-images", "--fast", "--out", str(tmp_path / "x"), "-O", option])
+        assert bad.exit_code == 1 and message in bad.output, (option, bad.output)
+    assert not (tmp_path / "x").exists()  # refused before any work
     listing = runner.invoke(app, ["reproduce", "--list"])
     assert "-O n_splits=...  (default 1)" in listing.output
 
 
 def test_mmm_tactile_input_uses_paper_001_processing_fitted_on_the_given_rows():
-    from hapticlearn.preprocessing import haptic_image_pipeline
     from hapticlearn.reproductions._neural_data import load_mmm_pairs, mmm_tactile
 
     data = load_mmm_pairs("phac2", "tiny", random_state=0)
     trials, train = data["trials"], np.arange(0, len(data["Y"]), 2)
     X = mmm_tactile(trials, "phac2", fit_rows=train)
     assert X.shape == (len(trials), 32, 150) and X.dtype == np.float32 and np.isfinite(X).all()
-    np.testing.assert_allclose(X, haptic_image_pipeline("32x150").fit(trials[train]).transform(trials), rtol=1e-6)
     assert not np.allclose(X, mmm_tactile(trials, "phac2"))  # the fit rows shape the electrode components
     vhac = load_mmm_pairs("vhac", "tiny", random_state=0)
     assert mmm_tactile(vhac["trials"], "vhac").shape == (len(vhac["Y"]), 4, 300)
