@@ -228,32 +228,24 @@ def _hash(config: dict[str, Any]) -> str:
 
 
 def _fold_metrics(y_true, y_pred, y_score, classes, multilabel: bool, metrics: list[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
     if multilabel:
         full = M.score_multilabel(y_true, y_pred, y_score if "auc" in metrics else None, labels=classes)
-        if "accuracy" in metrics:
-            out["exact_match"] = full["exact_match"]
-        if "f1" in metrics:
-            out["f1"] = full["f1"]
-        if "per_label" in metrics:
-            out["per_label"] = full["per_label"]
-        if "hamming" in metrics:
-            out["hamming_loss"] = full["hamming_loss"]
-        if "auc" in metrics and "auc" in full:
-            out["auc"] = full["auc"]
+        # requested metric -> key of the full score (one the score lacks is skipped)
+        wanted = {
+            "accuracy": "exact_match",
+            "f1": "f1",
+            "per_label": "per_label",
+            "hamming": "hamming_loss",
+            "auc": "auc",
+        }
     else:
         full = M.score_single(y_true, y_pred, labels=classes)
-        if "accuracy" in metrics:
-            out["accuracy"] = full["accuracy"]
-        if "f1" in metrics:
-            out["f1"] = full["f1"]
-        if "per_label" in metrics:
-            out["per_label"] = full["per_label"]
-        if "confusion" in metrics:
-            out["confusion"] = full["confusion"]
-        if "auc" in metrics and y_score is not None and y_score.ndim == 2 and y_score.shape[1] == len(classes):
-            onehot = (np.asarray(y_true)[:, None] == np.asarray(classes)[None, :]).astype(int)
-            out["auc"] = M.per_label_auc(onehot, y_score, labels=classes)
+        wanted = {"accuracy": "accuracy", "f1": "f1", "per_label": "per_label", "confusion": "confusion"}
+    out = {key: full[key] for metric, key in wanted.items() if metric in metrics and key in full}
+    scores_every_class = y_score is not None and y_score.ndim == 2 and y_score.shape[1] == len(classes)
+    if not multilabel and "auc" in metrics and scores_every_class:
+        onehot = (np.asarray(y_true)[:, None] == np.asarray(classes)[None, :]).astype(int)
+        out["auc"] = M.per_label_auc(onehot, y_score, labels=classes)
     return out
 
 

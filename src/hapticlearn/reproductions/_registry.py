@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["REPRODUCTIONS", "Reproduction", "register", "get_reproduction"]
+__all__ = ["REPRODUCTIONS", "Reproduction", "register", "get_reproduction", "check_out_dir"]
 
 RunFunction = Callable[..., dict[str, Any]]
 
@@ -60,3 +60,11 @@ def get_reproduction(name: str) -> Reproduction:
 def run_reproduction(name: str, out_dir: str | Path, **kwargs: Any) -> dict[str, Any]:
     """Run reproduction ``name`` into ``out_dir``."""
     return get_reproduction(name).run(Path(out_dir), **kwargs)
+
+
+def check_out_dir(out_dir: str | Path, *, overwrite: bool = False) -> Path:
+    """``out_dir`` as a Path, refusing one that holds ``results.json`` already (checked before any training)."""
+    out_dir = Path(out_dir)
+    if (out_dir / "results.json").exists() and not overwrite:
+        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    return out_dir

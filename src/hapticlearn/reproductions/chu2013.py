@@ -41,7 +41,7 @@ from ..models import (
     make_classifier,
 )
 from ..utils import logger, progress, run_record, write_json
-from ._registry import register
+from ._registry import check_out_dir, register
 
 __all__ = ["PUBLISHED", "load_penn", "run"]
 
@@ -174,9 +174,7 @@ def evaluate_learner(
 )
 def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0) -> dict[str, Any]:
     """Run every learner on every adjective; write ``out_dir/results.json`` and ``per_adjective_f1.csv``."""
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists():
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     feats = load_penn(data)
     adjectives = list(feats.adjective_names)
     config = {
@@ -259,9 +257,7 @@ def run_synthetic(
     from ..features import PHACStaticFeatures
     from ..models import DynamicHMMClassifier
 
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists():
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     if data is not None:
         from ..io import read_trialset
 

@@ -46,7 +46,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
 
 from ..utils import logger, progress, run_record, write_json
-from ._registry import register
+from ._registry import check_out_dir, register
 
 __all__ = ["PUBLISHED", "run"]
 
@@ -741,9 +741,7 @@ def run(
         Also run on the simulated ``vt`` preset (``hapticlearn.sim.simulate("vt")``; ``"tiny"``
         in fast mode), where it exists.
     """
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists() and not overwrite:
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or delete it")
+    out_dir = check_out_dir(out_dir, overwrite=overwrite)
     out_dir.mkdir(parents=True, exist_ok=True)
     cfg = Config.make(fast)
     if n_simulations is not None:

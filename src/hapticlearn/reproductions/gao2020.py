@@ -28,7 +28,7 @@ from ..evaluation import LeaveOneObjectOut, WithinObjectTrialSplit, score_single
 from ..features import PHACStaticFeatures
 from ..models import make_classifier
 from ..utils import logger, progress, run_record, write_json
-from ._registry import register
+from ._registry import check_out_dir, register
 
 __all__ = ["run"]
 
@@ -71,9 +71,7 @@ def _evaluate(model, X, y, splits, classes, desc: str) -> dict[str, Any]:
     default_data=DATASET,
 )
 def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0) -> dict[str, Any]:
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists():
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     trials = _load(data, fast)
     groups = trials.groups
     n_repeats = 1 if fast else 3

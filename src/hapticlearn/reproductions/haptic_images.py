@@ -14,14 +14,13 @@ trial are two instances, and the stone and glass objects are dropped (too few).
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
 from ..preprocessing import HapticImage, haptic_image_pipeline, subsample_augment
 from ..sim import simulate
 from ..utils import progress, run_record, write_json
-from ._registry import register
+from ._registry import check_out_dir, register
 
 #: Tables II-V of paper 001, weighted F1 in per cent
 PUBLISHED = {
@@ -142,9 +141,7 @@ def run(
         raise ValueError(f"unknown layout(s) {unknown}; choose from {list(LAYOUTS)}")
     if n_splits < 1:
         raise ValueError(f"n_splits must be at least 1, got {n_splits}")
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists():  # refuse before the training, not after it
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     start = time.perf_counter()
     size = "tiny" if fast else "default"
     trials, Y, categories = load_trials(size, random_state=seed)

@@ -9,13 +9,12 @@ accuracy and confusion matrices beside the published figures. The class *is* the
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..utils import progress, run_record, write_json
-from ._registry import register
+from ._registry import check_out_dir, register
 
 PUBLISHED = {
     "position": 0.253,
@@ -63,9 +62,7 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, models: tuple[
 
     if data is not None:
         raise ValueError("kerzel2019 runs on the simulated NICO preset; --data is not supported yet")
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists():  # refuse before the training, not after it
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     start = time.perf_counter()
     loaded = load_nico_arrays("tiny" if fast else "default", random_state=seed)
     X, y = loaded["X"], loaded["y"]

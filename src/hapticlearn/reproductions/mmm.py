@@ -11,12 +11,11 @@ the paper) and say nothing about unseen objects.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
 from ..utils import progress, run_record, write_json
-from ._registry import register
+from ._registry import check_out_dir, register
 
 # The per-task scores of Figure 9 and the counts of Table 6 are in figures the text does not carry;
 # the text states MMM's exact-match advantage of 5-10 % over the other methods.
@@ -76,9 +75,7 @@ def run(
 
     if data is not None:
         raise ValueError("mmm runs on the simulated PHAC/VHAC presets; --data is not supported yet")
-    out_dir = Path(out_dir)
-    if (out_dir / "results.json").exists():  # refuse before the training, not after it
-        raise FileExistsError(f"{out_dir / 'results.json'} exists; choose another --out or remove it")
+    out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     start = time.perf_counter()
     if n_repeats is None:
         n_repeats = 1 if fast else 5
