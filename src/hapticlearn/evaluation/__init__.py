@@ -1,19 +1,9 @@
-"""Honest evaluation: object-aware splits, a guard against objects straddling train and test, metrics, the runner."""
+"""Honest evaluation: tasks, the evaluation of pipelines on them, tidy results, the config runner.
 
-from ._metrics import (
-    accuracy,
-    bootstrap_ci,
-    confusion,
-    exact_match_accuracy,
-    f1_summary,
-    hamming_loss,
-    per_label_auc,
-    per_label_scores,
-    score_multilabel,
-    score_single,
-)
-from ._runner import PROTOCOLS, load_config, run_evaluation, validate_config
-from ._splits import (
+The splitters, metrics and CIs live in :mod:`hapticlearn.model_selection` and are re-exported here.
+"""
+
+from ..model_selection import (
     AdjectiveStratifiedObjectSplit,
     CategoryCoveringObjectSplit,
     LeaveOneObjectOut,
@@ -24,13 +14,40 @@ from ._splits import (
     RepeatedObjectShuffleSplit,
     TrainValTestObjectSplit,
     WithinObjectTrialSplit,
+    accuracy,
+    bootstrap_ci,
     check_object_disjoint,
     check_split,
+    confusion,
+    exact_match_accuracy,
+    f1_summary,
+    hamming_loss,
     object_train_test_split,
+    per_label_auc,
+    per_label_scores,
+    score_multilabel,
+    score_single,
     split_manifest,
 )
+from ._evaluation import BASELINES, Evaluation, take
+from ._results import Results
+from ._runner import PROTOCOLS, load_config, run_evaluation, validate_config
+from ._scoring import DEFAULT_SCORING, SCORERS
+from ._task import KINDS, Task, TaskData, get_task, list_tasks, register_task
 
 __all__ = [
+    "BASELINES",
+    "DEFAULT_SCORING",
+    "Evaluation",
+    "KINDS",
+    "Results",
+    "SCORERS",
+    "Task",
+    "TaskData",
+    "get_task",
+    "list_tasks",
+    "register_task",
+    "take",
     "PROTOCOLS",
     "load_config",
     "run_evaluation",

@@ -39,9 +39,9 @@ from sklearn.base import clone
 from sklearn.metrics import f1_score
 from sklearn.pipeline import make_pipeline
 
+from ..model_selection import _metrics as M
+from ..model_selection import _splits as S
 from ..utils import logger, progress, run_record, to_jsonable, write_json
-from . import _metrics as M
-from . import _splits as S
 
 __all__ = ["PROTOCOLS", "load_config", "run_evaluation", "validate_config"]
 

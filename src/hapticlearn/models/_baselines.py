@@ -67,25 +67,28 @@ class LinearSVMCV(ClassifierMixin, BaseEstimator):
     ``fit(X, y, groups)``: with ``groups`` the inner folds never split an object.
     """
 
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
+
     def __init__(self, *, C_grid: Sequence[float] = (0.01, 0.1, 1.0, 10.0), cv: int = 3, random_state=None):
         self.C_grid = C_grid
         self.cv = cv
         self.random_state = random_state
 
     def fit(self, X, y, groups=None):
-        from ._static import _inner_cv
+        from ..model_selection import fit_search, object_inner_cv
 
         y = np.asarray(y).astype(int)
         self.classes_ = np.unique(y)
         if len(self.classes_) < 2:
             raise ValueError("y has a single class; wrap in SafeBinaryClassifier for such labels")
-        cv, cv_groups = _inner_cv(y, groups, self.cv, self.random_state)
+        cv, cv_groups = object_inner_cv(y, groups, self.cv, self.random_state)
         svm = make_pipeline(StandardScaler(), LinearSVC(class_weight="balanced", random_state=self.random_state))
         search = GridSearchCV(svm, {"linearsvc__C": list(self.C_grid)}, scoring="f1", cv=cv)
         with warnings.catch_warnings():
             for w in (ConvergenceWarning, UndefinedMetricWarning, UserWarning):
                 warnings.simplefilter("ignore", w)
-            search.fit(np.asarray(X, dtype=float), y, groups=cv_groups)
+            fit_search(search, np.asarray(X, dtype=float), y, cv_groups)
         self.best_C_ = float(search.best_params_["linearsvc__C"])
         self.model_ = search.best_estimator_
         return self

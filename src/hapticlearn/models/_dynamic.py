@@ -24,7 +24,7 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.svm import LinearSVC
 from sklearn.utils.validation import check_is_fitted
 
-from ._static import _inner_cv
+from ..model_selection import fit_search, object_inner_cv
 
 __all__ = ["DynamicHMMClassifier", "HMMLikelihoods", "channel_groups_from_names"]
 
@@ -177,6 +177,9 @@ class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
     choice of C is somewhat optimistic (test data is never seen; out-of-fold HMM scores would remove this).
     """
 
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
+
     def __init__(
         self,
         channel_groups: Mapping[str, Sequence[int]],
@@ -215,13 +218,13 @@ class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
             warnings.simplefilter("ignore", RuntimeWarning)
             F = self.hmm_.fit(X, y).transform(X)
         F = np.nan_to_num(F, nan=-1e6, neginf=-1e6)
-        cv, cv_groups = _inner_cv(y, groups, self.cv, self.random_state)
+        cv, cv_groups = object_inner_cv(y, groups, self.cv, self.random_state)
         svm = make_pipeline(StandardScaler(), LinearSVC(class_weight="balanced", random_state=self.random_state))
         search = GridSearchCV(svm, {"linearsvc__C": list(self.C_grid)}, scoring="f1", cv=cv)
         with warnings.catch_warnings():
             for w in (ConvergenceWarning, UndefinedMetricWarning, UserWarning):
                 warnings.simplefilter("ignore", w)
-            search.fit(F, y, groups=cv_groups)
+            fit_search(search, F, y, cv_groups)
         self.best_C_ = float(search.best_params_["linearsvc__C"])
         self.svm_ = search.best_estimator_
         return self

@@ -41,6 +41,9 @@ class SafeBinaryClassifier(ClassifierMixin, BaseEstimator):
     ``groups`` is forwarded to the wrapped estimator's ``fit`` when it takes them (object-aware inner CV).
     """
 
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
+
     def __init__(self, estimator):
         self.estimator = estimator
 
@@ -87,6 +90,9 @@ class PerLabelClassifier(ClassifierMixin, BaseEstimator):
         Cloned for every label; wrapped in :class:`SafeBinaryClassifier`.
     """
 
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
+
     def __init__(self, estimator):
         self.estimator = estimator
 
@@ -116,6 +122,9 @@ class AdjectiveChainClassifier(ClassifierMixin, BaseEstimator):
     Training uses the true earlier labels (as scikit-learn's ``ClassifierChain``); prediction feeds the chain its
     own predictions. ``order=None`` keeps the column order; ``"random"`` draws one with ``random_state``.
     """
+
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
 
     def __init__(self, estimator, *, order=None, random_state: int | None = None):
         self.estimator = estimator

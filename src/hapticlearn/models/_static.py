@@ -15,8 +15,10 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.ensemble import GradientBoostingClassifier
 from sklearn.exceptions import UndefinedMetricWarning
-from sklearn.model_selection import GridSearchCV, StratifiedGroupKFold, StratifiedKFold
+from sklearn.model_selection import GridSearchCV
 from sklearn.utils.validation import check_is_fitted
+
+from ..model_selection import fit_search, object_inner_cv
 
 __all__ = ["DEFAULT_BOOSTING_GRID", "StaticAllEPsClassifier", "StaticBestEPClassifier", "ep_columns_from_names"]
 
@@ -38,25 +40,6 @@ def ep_columns_from_names(names: Sequence[str]) -> dict[str, list[int]]:
     return out
 
 
-def _inner_cv(y: np.ndarray, groups, n_splits: int, random_state):
-    """Object-aware inner folds on training data; as many as the positive/negative objects allow.
-
-    With fewer than two positive (or negative) training objects no object-aware fold can hold both classes;
-    the folds then fall back to stratified trial folds *within the training data* (test data is never touched).
-    """
-    n_min_trials = int(min(np.bincount(y, minlength=2)))
-    trial_folds = StratifiedKFold(max(2, min(n_splits, n_min_trials)), shuffle=True, random_state=random_state)
-    if groups is None:
-        return trial_folds, None
-    groups = np.asarray(groups)
-    pos_objects = len(np.unique(groups[y == 1]))
-    neg_objects = len(np.unique(groups[y == 0]))
-    if min(pos_objects, neg_objects) < 2:
-        return trial_folds, None
-    k = max(2, min(n_splits, pos_objects, neg_objects))
-    return StratifiedGroupKFold(k, shuffle=True, random_state=random_state), groups
-
-
 def _balanced_weights(y: np.ndarray) -> np.ndarray:
     """Sample weights that give both classes the same total weight (rare adjectives would otherwise be ignored)."""
     counts = np.bincount(y, minlength=2).astype(float)
@@ -69,13 +52,13 @@ class _BoostingBase(ClassifierMixin, BaseEstimator):
             self.estimator if self.estimator is not None else GradientBoostingClassifier(random_state=self.random_state)
         )
         grid = self.param_grid if self.param_grid is not None else DEFAULT_BOOSTING_GRID
-        cv, cv_groups = _inner_cv(y, groups, self.cv, self.random_state)
+        cv, cv_groups = object_inner_cv(y, groups, self.cv, self.random_state)
         search = GridSearchCV(clone(base), grid, scoring="f1", cv=cv, refit=False, n_jobs=self.n_jobs, error_score=0.0)
         fit_params = {"sample_weight": _balanced_weights(y)} if self.balanced else {}
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UndefinedMetricWarning)
             warnings.simplefilter("ignore", UserWarning)  # StratifiedGroupKFold imbalance notes
-            search.fit(X, y, groups=cv_groups, **fit_params)
+            fit_search(search, X, y, cv_groups, **fit_params)
         return base, search.best_params_, float(search.best_score_)
 
     @staticmethod
@@ -137,6 +120,9 @@ class StaticBestEPClassifier(_BoostingBase):
         Refitted on every training trial of the chosen EP.
     """
 
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
+
     def __init__(
         self,
         ep_columns: Mapping[str, Sequence[int]],
@@ -184,6 +170,9 @@ class StaticBestEPClassifier(_BoostingBase):
 
 class StaticAllEPsClassifier(_BoostingBase):
     """Paper 004's static learner on all EPs' features together (one tuned boosting model per adjective)."""
+
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
 
     def __init__(
         self,

@@ -130,7 +130,7 @@ def run(
     """
     from sklearn.metrics import f1_score
 
-    from ..evaluation._splits import check_object_disjoint, object_train_test_split, split_manifest
+    from ..model_selection import check_object_disjoint, object_train_test_split, split_manifest
     from ..models.torch import HapticImageCNNClassifier
 
     if data is not None:

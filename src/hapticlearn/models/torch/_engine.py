@@ -37,7 +37,7 @@ from sklearn.utils.multiclass import type_of_target
 from sklearn.utils.validation import check_is_fitted
 from torch import nn
 
-from ...evaluation._splits import object_train_test_split
+from ...model_selection import object_train_test_split
 from ...utils import logger
 
 __all__ = ["BaseTorchClassifier", "HeadSpec", "InvLR", "count_parameters", "resolve_device", "seed_everything"]
@@ -199,6 +199,9 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
     """
 
     #: number of array dimensions of one input case; 2 → (C, T) series, 3 → (C, H, W) images
+    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    __metadata_request__fit = {"groups": True}
+
     _case_ndim: int = 2
     _training_param_names = (
         "max_epochs",

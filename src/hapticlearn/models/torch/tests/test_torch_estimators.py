@@ -18,7 +18,7 @@ from sklearn.model_selection import GroupKFold, cross_validate  # noqa: E402
 from sklearn.pipeline import make_pipeline  # noqa: E402
 from sklearn.preprocessing import FunctionTransformer  # noqa: E402
 
-from hapticlearn.evaluation._splits import check_object_disjoint  # noqa: E402
+from hapticlearn.model_selection import check_object_disjoint  # noqa: E402
 from hapticlearn.models.torch import (  # noqa: E402
     InvLR,
     NicoLSTMClassifier,

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hapticlearn.evaluation import (
+from hapticlearn.model_selection import (
     AdjectiveStratifiedObjectSplit,
     CategoryCoveringObjectSplit,
     LeaveOneObjectOut,

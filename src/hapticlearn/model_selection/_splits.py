@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 from sklearn.model_selection import GroupShuffleSplit
+from sklearn.utils import check_random_state
 
 __all__ = ["ObjectOverlapError", "check_object_disjoint", "object_train_test_split"]
 
@@ -25,7 +26,7 @@ def check_object_disjoint(train_groups, test_groups) -> None:
         )
 
 
-def object_train_test_split(groups, *, test_size: float = 0.25, stratify=None, random_state: int | None = None):
+def object_train_test_split(groups, *, test_size: float = 0.25, stratify=None, random_state=None):
     """Indices ``(train, test)`` with every object entirely on one side.
 
     Parameters
@@ -46,7 +47,7 @@ def object_train_test_split(groups, *, test_size: float = 0.25, stratify=None, r
         raise ValueError(f"need at least 2 objects to hold one out, got {len(objects)}")
     if not 0 < test_size < 1:
         raise ValueError(f"test_size must be in (0, 1), got {test_size}")
-    rng = np.random.default_rng(random_state)
+    rng = check_random_state(random_state)
     if stratify is None:
         splitter = GroupShuffleSplit(n_splits=1, test_size=test_size, random_state=random_state)
         train, test = next(splitter.split(groups, groups=groups))
@@ -159,7 +160,7 @@ class ObjectGroupKFold(_ObjectSplitter):
 
     protocol = "group k-fold by object"
 
-    def __init__(self, n_splits: int = 5, *, random_state: int | None = None):
+    def __init__(self, n_splits: int = 5, *, random_state=None):
         self.n_splits = n_splits
         self.random_state = random_state
 
@@ -172,7 +173,7 @@ class ObjectGroupKFold(_ObjectSplitter):
             raise ValueError(f"n_splits must be at least 2, got {self.n_splits}")
         if self.n_splits > len(objects):
             raise ValueError(f"cannot have n_splits={self.n_splits} greater than the number of objects: {len(objects)}")
-        order = np.random.default_rng(self.random_state).permutation(objects)
+        order = check_random_state(self.random_state).permutation(objects)
         for fold in np.array_split(order, self.n_splits):
             mask = np.isin(groups, fold)
             yield np.flatnonzero(~mask), np.flatnonzero(mask)
@@ -187,7 +188,7 @@ class ObjectStratifiedGroupKFold(_ObjectSplitter):
 
     protocol = "stratified group k-fold by object"
 
-    def __init__(self, n_splits: int = 5, *, shuffle: bool = True, random_state: int | None = None):
+    def __init__(self, n_splits: int = 5, *, shuffle: bool = True, random_state=None):
         self.n_splits = n_splits
         self.shuffle = shuffle
         self.random_state = random_state
@@ -229,7 +230,7 @@ class RepeatedObjectShuffleSplit(_ObjectSplitter):
 
     protocol = "repeated random object split"
 
-    def __init__(self, n_repeats: int = 10, *, test_size: float = 0.25, random_state: int | None = None):
+    def __init__(self, n_repeats: int = 10, *, test_size: float = 0.25, random_state=None):
         self.n_repeats = n_repeats
         self.test_size = test_size
         self.random_state = random_state
@@ -253,7 +254,7 @@ class CategoryCoveringObjectSplit(_ObjectSplitter):
 
     protocol = "random object split, every category in test"
 
-    def __init__(self, *, test_size: float = 0.25, n_repeats: int = 1, random_state: int | None = None):
+    def __init__(self, *, test_size: float = 0.25, n_repeats: int = 1, random_state=None):
         self.test_size = test_size
         self.n_repeats = n_repeats
         self.random_state = random_state
@@ -269,7 +270,7 @@ class CategoryCoveringObjectSplit(_ObjectSplitter):
         for obj, label in label_of.items():
             by_label.setdefault(label, []).append(obj)
         self.uncovered_categories_ = sorted(str(k) for k, v in by_label.items() if len(v) < 2)
-        rng = np.random.default_rng(self.random_state)
+        rng = check_random_state(self.random_state)
         for _ in range(self.n_repeats):
             test_objects = []
             for label in sorted(by_label, key=str):
@@ -290,8 +291,14 @@ class AdjectiveStratifiedObjectSplit(CategoryCoveringObjectSplit):
     """
 
     protocol = "per-adjective stratified object split (2/3 train, 1/3 test)"
+    #: Evaluate each label of a multilabel target on its own splits (``for_label``).
+    per_label = True
 
-    def __init__(self, *, test_size: float = 1 / 3, n_repeats: int = 1, random_state: int | None = None):
+    def for_label(self, j: int) -> AdjectiveStratifiedObjectSplit:
+        """The splitter of label ``j``: this one, applied to that label's 0/1 column."""
+        return self
+
+    def __init__(self, *, test_size: float = 1 / 3, n_repeats: int = 1, random_state=None):
         super().__init__(test_size=test_size, n_repeats=n_repeats, random_state=random_state)
 
     def _iter(self, X, y, groups):
@@ -311,7 +318,7 @@ class WithinObjectTrialSplit(_ObjectSplitter):
     allows_object_overlap = True
     protocol = "within-object trial split (objects straddle train and test by design)"
 
-    def __init__(self, ratio: tuple[int, int] = (1, 9), *, n_repeats: int = 5, random_state: int | None = None):
+    def __init__(self, ratio: tuple[int, int] = (1, 9), *, n_repeats: int = 5, random_state=None):
         self.ratio = ratio
         self.n_repeats = n_repeats
         self.random_state = random_state
@@ -324,7 +331,7 @@ class WithinObjectTrialSplit(_ObjectSplitter):
         if n_test_parts < 1 or n_train_parts < 1:
             raise ValueError(f"ratio must be two positive integers (test, train), got {self.ratio}")
         fraction = n_test_parts / (n_test_parts + n_train_parts)
-        rng = np.random.default_rng(self.random_state)
+        rng = check_random_state(self.random_state)
         members = {g: np.flatnonzero(groups == g) for g in np.unique(groups)}
         for g, idx in members.items():
             if len(idx) < 2:
@@ -351,7 +358,7 @@ class TrainValTestObjectSplit(_ObjectSplitter):
     protocol = "object-disjoint train/validation/test"
 
     def __init__(
-        self, *, val_size: float = 0.1, test_size: float = 0.1, n_splits: int = 1, random_state: int | None = None
+        self, *, val_size: float = 0.1, test_size: float = 0.1, n_splits: int = 1, random_state=None
     ):
         self.val_size = val_size
         self.test_size = test_size
@@ -372,7 +379,7 @@ class TrainValTestObjectSplit(_ObjectSplitter):
             raise ValueError(
                 f"n_splits must be between 1 and the number of objects ({len(objects)}), got {self.n_splits}"
             )
-        rng = np.random.default_rng(self.random_state)
+        rng = check_random_state(self.random_state)
         order = rng.permutation(objects)
         n_test = max(1, int(round(self.test_size * len(objects))))
         n_val = max(1, int(round(self.val_size * len(objects))))
@@ -405,18 +412,33 @@ class PredefinedObjectSplit(_ObjectSplitter):
 
     Pass ``allow_object_overlap=True`` only for a shipped split known to divide an object's trials
     (three Penn adjectives split one object's runs 5/5); the straddling objects are then listed in
-    ``straddling_objects_`` and in the runner's results instead of raising.
+    ``straddling_objects_`` and in the runner's results instead of raising. A 2-D ``test_folds``
+    ``(n_trials, n_labels)`` holds one split per label (Penn's per-adjective splits): :class:`Evaluation`
+    then evaluates every label on its own splits (``per_label``, ``for_label(j)``), and
+    ``allow_object_overlap`` may be one bool per label.
     """
 
     protocol = "predefined split shipped with the dataset"
 
-    def __init__(self, test_folds, *, allow_object_overlap: bool = False):
+    def __init__(self, test_folds, *, allow_object_overlap=False):
         self.test_folds = test_folds
         self.allow_object_overlap = allow_object_overlap
 
     @property
+    def per_label(self) -> bool:
+        return np.ndim(self.test_folds) == 2
+
+    @property
     def allows_object_overlap(self) -> bool:  # type: ignore[override]
-        return bool(self.allow_object_overlap)
+        return bool(np.any(self.allow_object_overlap))
+
+    def for_label(self, j: int) -> PredefinedObjectSplit:
+        """The 1-D split of label ``j`` of a per-label split."""
+        if not self.per_label:
+            raise ValueError("for_label needs a 2-D test_folds (one split per label)")
+        overlap = self.allow_object_overlap
+        overlap = bool(overlap[j]) if np.ndim(overlap) else bool(overlap)
+        return PredefinedObjectSplit(np.asarray(self.test_folds)[:, j], allow_object_overlap=overlap)
 
     def get_n_splits(self, X=None, y=None, groups=None) -> int:
         folds = np.asarray(self.test_folds)
@@ -424,6 +446,8 @@ class PredefinedObjectSplit(_ObjectSplitter):
 
     def _iter(self, X, y, groups):
         folds = np.asarray(self.test_folds)
+        if folds.ndim != 1:
+            raise ValueError("a per-label split (2-D test_folds) is split one label at a time: use for_label(j)")
         if folds.shape != groups.shape:
             raise ValueError(f"test_folds has {folds.shape[0]} entries but there are {len(groups)} trials")
         self.straddling_objects_ = []
@@ -434,12 +458,18 @@ class PredefinedObjectSplit(_ObjectSplitter):
             yield train, test
 
 
-def split_manifest(splitter, X=None, y=None, groups=None, *, folds=None) -> list[dict]:
-    """JSON-ready list of folds: sizes, train/test object ids, and any straddling objects.
+def split_manifest(splitter, X=None, y=None, groups=None, *, folds=None, trial_ids=None) -> list[dict]:
+    """JSON-ready list of folds: sizes, train/test object ids **and trial ids**, and any straddling objects.
 
     Pass ``folds`` (the ``(train, test)`` pairs already drawn) to describe exactly those instead of splitting again.
+    ``trial_ids`` defaults to ``X.trial_ids`` when ``X`` is a TrialSet, else to the trial positions.
     """
     groups = _groups_of(X, groups)
+    if trial_ids is None:
+        trial_ids = getattr(X, "trial_ids", None)
+    trial_ids = np.arange(len(groups)) if trial_ids is None else np.asarray(trial_ids)
+    if len(trial_ids) != len(groups):
+        raise ValueError(f"trial_ids has {len(trial_ids)} entries but groups has {len(groups)}")
     if folds is None:
         folds = splitter.split(X, y, groups)
     out = []
@@ -450,6 +480,8 @@ def split_manifest(splitter, X=None, y=None, groups=None, *, folds=None) -> list
                 "fold": i,
                 "train_objects": sorted(train_objects, key=str),
                 "test_objects": sorted(test_objects, key=str),
+                "train_trials": trial_ids[train].tolist(),
+                "test_trials": trial_ids[test].tolist(),
                 "n_train": len(train),
                 "n_test": len(test),
                 "straddling_objects": sorted(train_objects & test_objects, key=str),

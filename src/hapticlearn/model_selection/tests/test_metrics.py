@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hapticlearn.evaluation import (
+from hapticlearn.model_selection import (
     accuracy,
     bootstrap_ci,
     confusion,

@@ -11,6 +11,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 from sklearn import metrics as skm
+from sklearn.utils import check_random_state
 
 __all__ = [
     "accuracy",
@@ -120,12 +121,15 @@ def bootstrap_ci(
     *,
     n_boot: int = 1000,
     level: float = 0.95,
-    random_state: int | None = 0,
+    random_state=0,
+    with_groups: bool = False,
 ) -> dict[str, float]:
     """Percentile bootstrap CI of ``metric`` that resamples **test objects** with replacement.
 
     Each replicate draws as many objects as there are, with replacement, and takes all their trials;
-    replicates where ``metric`` is undefined (raises ``ValueError``) are dropped and counted.
+    replicates where ``metric`` is undefined (raises ``ValueError``) are dropped and counted. With
+    ``with_groups=True`` the metric is called as ``metric(y_true, y_pred, groups)``, each drawn copy of an
+    object under its own id (for metrics averaged by object). This is the project's one CI function.
     """
     y_true, y_pred = _check_pair(y_true, y_pred)
     groups = np.asarray(groups)
@@ -135,20 +139,21 @@ def bootstrap_ci(
         raise ValueError(f"level must be in (0, 1), got {level}")
     objects = np.unique(groups)
     members = [np.flatnonzero(groups == o) for o in objects]
-    rng = np.random.default_rng(random_state)
+    rng = check_random_state(random_state)
     values = []
     for _ in range(n_boot):
-        pick = rng.integers(0, len(objects), size=len(objects))
+        pick = rng.randint(0, len(objects), size=len(objects))
         idx = np.concatenate([members[i] for i in pick])
+        args = (np.repeat(np.arange(len(pick)), [len(members[i]) for i in pick]),) if with_groups else ()
         try:
-            values.append(float(metric(y_true[idx], y_pred[idx])))
+            values.append(float(metric(y_true[idx], y_pred[idx], *args)))
         except ValueError:
             continue
     if not values:
         raise ValueError("the metric was undefined on every bootstrap replicate")
     alpha = (1 - level) / 2
     return {
-        "estimate": float(metric(y_true, y_pred)),
+        "estimate": float(metric(y_true, y_pred, *((groups,) if with_groups else ()))),
         "low": float(np.quantile(values, alpha)),
         "high": float(np.quantile(values, 1 - alpha)),
         "level": level,

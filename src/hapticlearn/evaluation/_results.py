@@ -1,0 +1,169 @@
+"""`Results`: the tidy table of an :class:`~hapticlearn.evaluation.Evaluation`, its manifest and predictions.
+
+One row per pipeline × fold × metric × label, with the numbers of train/test objects and trials and the flags
+``leaky`` (the pipeline saw test labels by design) and ``object_overlap`` (objects straddle train and test in that
+fold). Beside the table: the split manifest (train/test object **and** trial ids of every fold), the pooled
+predictions (for confidence intervals over objects), the hyperparameters each fold chose, and the run record.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..model_selection import bootstrap_ci
+from ..utils import to_jsonable, write_json
+from ._scoring import score
+
+__all__ = ["Results"]
+
+COLUMNS = (
+    "task",
+    "data",
+    "pipeline",
+    "fold",
+    "metric",
+    "label",
+    "value",
+    "n_train_objects",
+    "n_test_objects",
+    "n_train_trials",
+    "n_test_trials",
+    "leaky",
+    "object_overlap",
+)
+_FILES = ("results.csv", "results.json", "folds.json")
+
+
+class Results:
+    """Outcome of :meth:`Evaluation.run`.
+
+    Attributes
+    ----------
+    frame : DataFrame
+        The tidy table (columns :data:`COLUMNS`); ``label`` is ``""`` for a value over all labels (a per-label
+        metric's mean over labels) and the label or output name otherwise.
+    manifest : list of dict
+        Every fold of every scope: ``scope`` (``""``, or the label evaluated on its own splits), ``fold``,
+        train/test object ids and trial ids, straddling objects.
+    folds : list of dict
+        Per pipeline, scope and fold: test trial ids, object ids, true and predicted labels, chosen hyperparameters.
+    record : dict
+        Run record (config, versions, seed, time), the task, the protocol, the target's kind and classes.
+    """
+
+    def __init__(self, frame: pd.DataFrame, manifest: list[dict], folds: list[dict], record: dict[str, Any]):
+        self.frame = frame.reindex(columns=list(COLUMNS))
+        self.manifest = manifest
+        self.folds = folds
+        self.record = record
+
+    def __repr__(self) -> str:
+        pipes = list(dict.fromkeys(self.frame["pipeline"]))
+        return (
+            f"<Results | task {self.record['task']['name']!r} ({self.record['task']['data']} data) | "
+            f"{self.record['protocol']['description']} | pipelines {pipes}>"
+        )
+
+    def to_frame(self) -> pd.DataFrame:
+        """A copy of the tidy table."""
+        return self.frame.copy()
+
+    # -- summary ---------------------------------------------------------------------------------------------
+    def summary(self, *, ci: bool = True, n_boot: int = 1000, level: float = 0.95, random_state=0) -> pd.DataFrame:
+        """Mean and std over folds per pipeline, metric and label, with a bootstrap CI over test objects.
+
+        The CI resamples the test objects of the pooled predictions (all folds); where every label was evaluated
+        on its own splits, the ``""`` row is the mean over labels of their fold means and has no CI.
+        """
+        f = self.frame
+        keys = ["pipeline", "metric", "label"]
+        grouped = f.groupby(keys, sort=False)
+        out = grouped["value"].agg(mean="mean", std="std", n_folds="count").reset_index()
+        flags = grouped[["leaky", "object_overlap"]].any().reset_index(drop=True)
+        out[["leaky", "object_overlap"]] = flags
+        scopes = {m["scope"] for m in self.manifest}
+        if scopes != {""}:  # every label on its own splits: headline = mean over labels
+            heads = (
+                out[out["label"] != ""]
+                .groupby(["pipeline", "metric"], sort=False)
+                .agg(mean=("mean", "mean"), leaky=("leaky", "any"), object_overlap=("object_overlap", "any"))
+                .reset_index()
+            )
+            heads["label"], heads["std"], heads["n_folds"] = "", np.nan, np.nan
+            out = pd.concat([heads, out], ignore_index=True)
+        out.insert(0, "data", self.record["task"]["data"])
+        out.insert(0, "task", self.record["task"]["name"])
+        if ci:
+            bounds = [self._ci(r.pipeline, r.metric, r.label, n_boot, level, random_state) for r in out.itertuples()]
+            out["ci_low"] = [b[0] for b in bounds]
+            out["ci_high"] = [b[1] for b in bounds]
+        return out.sort_values(["pipeline", "metric", "label"], kind="stable").reset_index(drop=True)
+
+    def _pooled(self, pipeline: str, scope: str):
+        entries = [e for e in self.folds if e["pipeline"] == pipeline and e["scope"] == scope]
+        yt = np.concatenate([np.asarray(e["y_true"]) for e in entries])
+        yp = np.concatenate([np.asarray(e["y_pred"]) for e in entries])
+        groups = np.concatenate([np.asarray(e["object_ids"], dtype=object) for e in entries])
+        return yt, yp, groups
+
+    def _ci(self, pipeline: str, metric: str, label: str, n_boot: int, level: float, random_state):
+        per_label = {m["scope"] for m in self.manifest} != {""}
+        if per_label and label == "":
+            return np.nan, np.nan
+        scope = label if per_label else ""
+        kind = "binary" if per_label else self.record["kind"]
+        classes = np.asarray(self.record["classes"], dtype=object)
+        yt, yp, groups = self._pooled(pipeline, scope)
+        if yt.ndim == 2 and yp.ndim == 2:
+            yp = yp.astype(yt.dtype)
+
+        def metric_fn(t, p, g):
+            return score(metric, kind, t, p, classes, g)[label if not per_label else ""]
+
+        try:
+            res = bootstrap_ci(metric_fn, yt, yp, groups, n_boot=n_boot, level=level,
+                               random_state=random_state, with_groups=True)
+        except ValueError:
+            return np.nan, np.nan
+        return res["low"], res["high"]
+
+    # -- files -----------------------------------------------------------------------------------------------
+    def save(self, folder: str | os.PathLike, *, overwrite: bool = False) -> Path:
+        """Write ``results.csv`` (the table), ``results.json`` (record and summary) and ``folds.json``; atomic."""
+        folder = Path(folder)
+        if (folder / "results.json").exists() and not overwrite:
+            raise FileExistsError(f"{folder / 'results.json'} exists; pass overwrite=True to replace it")
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / ".results.csv.tmp"
+        self.frame.to_csv(tmp, index=False)
+        os.replace(tmp, folder / "results.csv")
+        write_json(folder / "folds.json", {"manifest": self.manifest, "folds": self.folds}, overwrite=True)
+        summary = self.summary(ci=False).to_dict(orient="records")
+        write_json(folder / "results.json", {**self.record, "summary": summary}, overwrite=True)
+        return folder
+
+    @classmethod
+    def load(cls, folder: str | os.PathLike) -> Results:
+        """Read what :meth:`save` wrote."""
+        folder = Path(folder)
+        missing = [f for f in _FILES if not (folder / f).is_file()]
+        if missing:
+            raise FileNotFoundError(f"{folder} is not a saved Results folder: missing {missing}")
+        frame = pd.read_csv(folder / "results.csv", dtype={"label": str, "pipeline": str, "metric": str},
+                            keep_default_na=False, na_values={"value": ["", "nan", "NaN"]})
+        frame["value"] = frame["value"].astype(float)
+        record = json.loads((folder / "results.json").read_text())
+        record.pop("summary", None)
+        folds = json.loads((folder / "folds.json").read_text())
+        return cls(frame, folds["manifest"], folds["folds"], record)
+
+    def to_json(self) -> dict[str, Any]:
+        """Record, summary and manifest as one JSON-ready dict."""
+        return to_jsonable({**self.record, "summary": self.summary(ci=False).to_dict(orient="records"),
+                            "manifest": self.manifest})
