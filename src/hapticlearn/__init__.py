@@ -4,9 +4,10 @@ The data container is :class:`TrialSet` (a collection of :class:`Trial`, one exp
 object each); files are read with :func:`read_trialset` and written with :meth:`TrialSet.save`.
 """
 
+from ._multimodal import MultimodalArrays
 from ._trial import Signal, Trial
 from ._trialset import TrialSet
 from ._version import __version__
 from .io import read_trialset
 
-__all__ = ["Signal", "Trial", "TrialSet", "read_trialset", "__version__"]
+__all__ = ["MultimodalArrays", "Signal", "Trial", "TrialSet", "read_trialset", "__version__"]
