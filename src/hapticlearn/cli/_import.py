@@ -10,10 +10,11 @@ import typer
 from ._util import console, fail
 
 OnErrorOpt = Annotated[
-    str,
+    str | None,
     typer.Option(
         "--on-error",
-        help="'raise': stop at the first problem; 'skip': import the good trials and write a report of the rest.",
+        help="'raise' (default): stop at the first problem; 'skip': import the good trials and write a report of "
+        "the rest.",
     ),
 ]
 MappingOpt = Annotated[Path | None, typer.Option("--mapping", "-m", help="YAML or JSON mapping file.")]
@@ -65,33 +66,35 @@ def _run(
     out: Path,
     report: Path | None,
     overwrite: bool,
-    on_error: str,
+    mapping: Path | None,
     modality: list[str] | None = None,
     object_: str | None = None,
     ignore: list[str] | None = None,
     **options: Any,
 ) -> None:
-    """Import, save, write the report and print a summary; user errors end with exit code 1.
+    """Build the ImportSpec, import, save, write the report and print a summary; user errors exit with code 1.
 
-    ``options`` are the command's other parameters, passed to ``func`` under the same names (those
-    not given are left to the mapping); ``--modality`` and ``--object`` become ``modalities``, ``object``.
+    ``options`` are the command's other parameters, ImportSpec fields of the same names that
+    override the mapping's (those not given are left to it); ``--modality`` and ``--object`` become
+    ``modalities`` and ``object``.
     """
-    from ..io import ImportValidationError
+    from ..io import ImportSpec, ImportValidationError
 
     options.update(modalities=_modalities(modality), object=object_, ignore=ignore or None)
-    if on_error not in ("raise", "skip"):
-        fail(f"--on-error must be 'raise' or 'skip', got {on_error!r}")
-    _check_out(out, overwrite)
-    report_path = report or out.with_suffix(".skipped.csv")
-    if on_error == "skip" and report_path.exists() and not overwrite:
-        fail(f"{report_path} exists; pass --overwrite to replace it")
-    kw = {k: v for k, v in options.items() if v is not None}
     try:
-        with console.status(f"importing {source}"):
-            trials, skips = func(source, on_error=on_error, **kw)
+        spec = ImportSpec.from_mapping(mapping).override(**options)
     except ImportValidationError as err:
         fail(str(err))
-    if on_error == "skip":
+    _check_out(out, overwrite)
+    report_path = report or out.with_suffix(".skipped.csv")
+    if spec.on_error == "skip" and report_path.exists() and not overwrite:
+        fail(f"{report_path} exists; pass --overwrite to replace it")
+    try:
+        with console.status(f"importing {source}"):
+            trials, skips = func(source, spec)
+    except ImportValidationError as err:
+        fail(str(err))
+    if spec.on_error == "skip":
         skips.to_csv(report_path, overwrite=overwrite)
         if skips.skipped:
             console.print(
@@ -132,7 +135,7 @@ def register(app: typer.Typer) -> None:
         pattern: PatternOpt = None,
         files: Annotated[str | None, typer.Option("--files", help="Glob of the files (default *.csv).")] = None,
         ignore: IgnoreOpt = None,
-        on_error: OnErrorOpt = "raise",
+        on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
     ) -> None:
@@ -154,7 +157,7 @@ def register(app: typer.Typer) -> None:
             str | None, typer.Option("--index-column", help="Column indexing arrays stacked over trials.")
         ] = None,
         ignore: IgnoreOpt = None,
-        on_error: OnErrorOpt = "raise",
+        on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
     ) -> None:
@@ -181,7 +184,7 @@ def register(app: typer.Typer) -> None:
             str | None, typer.Option("--modality-column", help="Column naming each row's modality.")
         ] = None,
         ignore: IgnoreOpt = None,
-        on_error: OnErrorOpt = "raise",
+        on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
     ) -> None:
@@ -203,7 +206,7 @@ def register(app: typer.Typer) -> None:
         pattern: PatternOpt = None,
         clock: Annotated[str | None, typer.Option("--clock", help="'header' (default) or 'bag'.")] = None,
         ignore: IgnoreOpt = None,
-        on_error: OnErrorOpt = "raise",
+        on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
     ) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import zipfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -13,29 +14,19 @@ import numpy as np
 
 from .._trialset import TrialSet
 from ..utils import progress
-from ._import_common import (
-    Collector,
-    ImportReport,
-    ImportValidationError,
-    ModalitySpec,
-    OnError,
-    Piece,
-    _positive,
-    _str_list,
-    check_columns,
-    check_options,
-    default_ep_column,
-    import_trials,
-    labels_option,
-    meta_value,
-    read_csv_text,
-    read_options,
-    signals_from_columns,
-)
+from ._import_assemble import Piece, import_trials
+from ._import_errors import Collector, ImportReport, ImportValidationError
+from ._import_labels import labels_of
+from ._import_mapping import ModalitySpec, check_columns, positive, str_list
+from ._import_signals import signals_from_columns
+from ._import_spec import ImportSpec, fill_column_defaults, resolve_spec
+from ._import_text import read_csv_text
+from ._import_values import meta_value
 
 __all__ = ["import_npz"]
 
-NPZ_KEYS = (
+#: The ImportSpec fields import_npz reads, besides those every importer reads.
+NPZ_OPTIONS = (
     "modalities",
     "file_column",
     "index_column",
@@ -46,20 +37,20 @@ NPZ_KEYS = (
     "meta_columns",
     "time_unit",
     "sfreq",
-    "ignore",
-    "labels",
-    "rtol",
 )
 
 
 @dataclass
 class _ArraySpec:
-    spec: ModalitySpec
+    """One modality of the archives: its array ``key``, stored ``(n_samples, n_channels)`` if ``samples_first``."""
+
+    modality: ModalitySpec
     key: str
     samples_first: bool
 
 
 def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_ArraySpec]:
+    """Parse ``{modality: key}`` or ``{modality: {key, ch_names, units, sensor, sfreq, time, samples_first}}``."""
     if not isinstance(raw, Mapping) or not raw:
         raise ImportValidationError(where, None, "modalities", "give at least one modality: {name: array key}")
     allowed = {"key", "ch_names", "units", "sensor", "sfreq", "time", "samples_first"}
@@ -87,24 +78,24 @@ def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_Arr
             )
         keys[key] = name
         sfreq = body.get("sfreq", default_sfreq)
-        ch_names = _str_list(body["ch_names"], where, f"{where_key}.ch_names") if "ch_names" in body else []
-        units = _str_list(body["units"], where, f"{where_key}.units") if "units" in body else None
+        ch_names = str_list(body["ch_names"], where, f"{where_key}.ch_names") if "ch_names" in body else []
+        units = str_list(body["units"], where, f"{where_key}.units") if "units" in body else None
         if units is not None and ch_names and len(units) != len(ch_names):
             raise ImportValidationError(
                 where, None, f"{where_key}.units", f"{len(units)} units for {len(ch_names)} channels"
             )
-        spec = ModalitySpec(
+        modality = ModalitySpec(
             name=name,
             columns=[],
             ch_names=ch_names,
-            sfreq=None if sfreq is None else _positive(sfreq, where, f"{where_key}.sfreq"),
+            sfreq=None if sfreq is None else positive(sfreq, where, f"{where_key}.sfreq"),
             units=units,
             sensor=str(body.get("sensor", "")),
             time=None if body.get("time") is None else str(body["time"]),
         )
-        if spec.sfreq is None and spec.time is None:
+        if modality.sfreq is None and modality.time is None:
             raise ImportValidationError(where, None, where_key, "no sampling rate: give sfreq or a time array")
-        out.append(_ArraySpec(spec, key, bool(body.get("samples_first", False))))
+        out.append(_ArraySpec(modality, key, bool(body.get("samples_first", False))))
     return out
 
 
@@ -166,15 +157,13 @@ def _row_pieces(
     meta_file: str,
     row: Mapping[str, str],
     base: Path,
-    cfg: Mapping[str, Any],
+    spec: ImportSpec,
     arrays: Sequence[_ArraySpec],
     archives: _Archives,
     meta_cols: Sequence[str],
-    *,
-    scale: float,
-    rtol: float,
 ) -> list[Piece]:
-    fc = cfg.get("file_column", "file")
+    """The piece of a trial that one metadata row names: one EP, read from its archive."""
+    fc = spec.file_column
     name = row[fc].strip()
     if not name:
         raise ImportValidationError(meta_file, line, fc, "empty file name")
@@ -182,7 +171,7 @@ def _row_pieces(
     file = str(path)
     if not path.is_file():
         raise ImportValidationError(meta_file, line, fc, f"no such file {file!r}")
-    ic = cfg.get("index_column")
+    ic = spec.index_column
     index = None
     if ic is not None:
         try:
@@ -190,13 +179,13 @@ def _row_pieces(
         except ValueError:
             raise ImportValidationError(meta_file, line, ic, f"not an integer index: {row[ic]!r}") from None
     names = archives.open(path)
-    expected = [a.key for a in arrays] + [a.spec.time for a in arrays if a.spec.time is not None]
-    check_columns(names, expected, cfg.get("ignore") or [], file, row=None)
+    expected = [a.key for a in arrays] + [a.modality.time for a in arrays if a.modality.time is not None]
+    check_columns(names, expected, spec.ignore, file, row=None)
 
-    tc, oc, ec = cfg.get("trial_column", "trial"), cfg.get("object_column", "object"), cfg.get("ep_column")
+    tc, oc, ec = spec.trial_column, spec.object_column, spec.ep_column
     trial_id = row[tc].strip()
     object_id = row[oc].strip()
-    ep = row[ec].strip() if ec else cfg["ep"]
+    ep = row[ec].strip() if ec else spec.ep
     for what, col, value in (("trial id", tc, trial_id), ("object", oc, object_id), ("EP", ec, ep)):
         if not value:
             raise ImportValidationError(meta_file, line, col or "ep", f"empty {what}")
@@ -211,22 +200,26 @@ def _row_pieces(
         n_ch, n = data.shape
         if n == 0:
             raise ImportValidationError(where, None, a.key, "empty: no samples")
-        ch_names = a.spec.ch_names or [f"ch{j}" for j in range(n_ch)]
+        ch_names = a.modality.ch_names or [f"ch{j}" for j in range(n_ch)]
         if len(ch_names) != n_ch:
             raise ImportValidationError(
                 where, None, a.key, f"missing channels: {n_ch} channels in the array but {len(ch_names)} ch_names"
             )
         fields = [f"{a.key}[{j}]" for j in range(n_ch)]
         columns = dict(zip(fields, data))
-        spec = ModalitySpec(a.spec.name, fields, ch_names, a.spec.sfreq, a.spec.units, a.spec.sensor, None)
-        if a.spec.time is not None:
-            t = _array(archives, path, a.spec.time, index, 1, where, (meta_file, line))
+        modality = ModalitySpec(
+            a.modality.name, fields, ch_names, a.modality.sfreq, a.modality.units, a.modality.sensor, None
+        )
+        if a.modality.time is not None:
+            t = _array(archives, path, a.modality.time, index, 1, where, (meta_file, line))
             if t.shape != (n,):
-                raise ImportValidationError(where, None, a.spec.time, f"{t.shape[-1]} timestamps for {n} samples")
-            columns[a.spec.time] = t
-            spec.time = a.spec.time
+                raise ImportValidationError(where, None, a.modality.time, f"{t.shape[-1]} timestamps for {n} samples")
+            columns[a.modality.time] = t
+            modality.time = a.modality.time
         signals.update(
-            signals_from_columns(columns, np.arange(n), [spec], time=None, time_scale=scale, file=where, rtol=rtol)
+            signals_from_columns(
+                columns, np.arange(n), [modality], time=None, time_scale=spec.time_scale, file=where, rtol=spec.rtol
+            )
         )
     meta = {c: meta_value(row[c].strip()) for c in meta_cols if row[c].strip()}
     return [Piece(meta_file, trial_id, object_id, {ep: signals}, meta, line)]
@@ -234,26 +227,10 @@ def _row_pieces(
 
 def import_npz(
     metadata: str | Path,
-    mapping: str | Path | Mapping[str, Any] | None = None,
+    spec: ImportSpec | Mapping[str, Any] | str | os.PathLike[str] | None = None,
     *,
-    modalities: Mapping[str, Any] | None = None,
-    file_column: str | None = None,
-    index_column: str | None = None,
-    trial_column: str | None = None,
-    object_column: str | None = None,
-    ep_column: str | None = None,
-    ep: str | None = None,
-    meta_columns: Sequence[str] | None = None,
-    time_unit: str | None = None,
-    sfreq: float | None = None,
-    ignore: Sequence[str] | None = None,
-    labels: str | Path | Mapping[str, Any] | None = None,
-    label_columns: Sequence[str] | None = None,
-    multilabels: Mapping[str, Any] | None = None,
-    object_id_column: str | None = None,
-    rtol: float | None = None,
-    on_error: OnError = "raise",
     verbose: bool | None = None,
+    **overrides: Any,
 ) -> tuple[TrialSet, ImportReport]:
     """Import ``.npz`` archives listed in a metadata CSV.
 
@@ -267,21 +244,19 @@ def import_npz(
     ----------
     metadata : path
         The metadata CSV.
-    mapping : path or dict, optional
-        YAML/JSON file or dict with any of the keyword options as keys; keywords override it.
-    modalities : dict
+    spec : ImportSpec, dict or path, optional
+        The options, or a mapping read with :meth:`ImportSpec.from_mapping`. Its ``modalities`` are
         ``{modality: key}`` or ``{modality: {key, ch_names, units, sensor, sfreq, time,
         samples_first}}``: ``key`` is the array name (default: the modality name), ``time`` an
         array of timestamps, ``samples_first`` says the array is ``(n_samples, n_channels)``.
-    file_column, index_column, trial_column, object_column, ep_column : str
-        Metadata columns (defaults ``file``, none, ``trial``, ``object``, ``ep``); with
-        ``ep_column=None`` every row has the EP ``ep``.
-    meta_columns : list of str, optional
-        Metadata columns kept as trial metadata (default: every other column).
-    ignore : list of str, optional
-        Arrays that may be in the archives and are not imported; any other unmapped array is an error.
-    time_unit, sfreq, labels, label_columns, multilabels, object_id_column, rtol, on_error
-        As in :func:`import_csv`.
+    verbose : bool, optional
+        Show a progress bar.
+    **overrides
+        :class:`ImportSpec` fields that replace the spec's (``None`` leaves a field as it is).
+        import_npz reads ``modalities``, ``file_column``, ``index_column``, ``trial_column``,
+        ``object_column``, ``ep_column``, ``ep``, ``meta_columns``, ``time_unit``, ``sfreq`` and
+        those every importer reads (see :func:`import_csv`); ``ignore`` lists arrays, and
+        ``meta_columns`` defaults to every metadata column that is not one of the others.
 
     Returns
     -------
@@ -289,38 +264,21 @@ def import_npz(
     report : ImportReport
     """
     metadata = Path(metadata)
-    cfg, where = read_options(
-        mapping,
-        NPZ_KEYS,
-        modalities=modalities,
-        file_column=file_column,
-        index_column=index_column,
-        trial_column=trial_column,
-        object_column=object_column,
-        ep_column=ep_column,
-        ep=ep,
-        meta_columns=meta_columns,
-        time_unit=time_unit,
-        sfreq=sfreq,
-        ignore=ignore,
-        rtol=rtol,
-    )
-    default_ep_column(cfg, where)
-    arrays = _parse_npz_modalities(cfg.get("modalities"), where, cfg.get("sfreq"))
-    scale, tol = check_options(cfg, where)
-    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, metadata.parent)
+    spec = fill_column_defaults(resolve_spec(spec, overrides, importer="import_npz", options=NPZ_OPTIONS))
+    arrays = _parse_npz_modalities(spec.modalities, spec.origin, spec.sfreq)
+    label_spec = labels_of(spec, metadata.parent)
 
     table = read_csv_text(metadata, what="metadata file")
-    fc, tc, oc = cfg.get("file_column", "file"), cfg.get("trial_column", "trial"), cfg.get("object_column", "object")
-    structural = [fc, tc, oc, *(c for c in (cfg.get("ep_column"), cfg.get("index_column")) if c)]
-    meta_cols = cfg.get("meta_columns")
+    fc, tc, oc = spec.file_column, spec.trial_column, spec.object_column
+    structural = [fc, tc, oc, *(c for c in (spec.ep_column, spec.index_column) if c)]
+    meta_cols = spec.meta_columns
     if meta_cols is None:
-        meta_cols = [c for c in table.header if c not in structural and c not in (cfg.get("ignore") or [])]
-    check_columns(table.header, [*structural, *meta_cols], cfg.get("ignore") or [], table.file)
+        meta_cols = [c for c in table.header if c not in structural and c not in spec.ignore]
+    check_columns(table.header, [*structural, *meta_cols], spec.ignore, table.file)
     if len(table) == 0:
         raise ImportValidationError(table.file, None, "", "empty metadata file: a header but no rows")
 
-    collector = Collector(on_error, ImportReport(table.file))
+    collector = Collector(spec.on_error, ImportReport(table.file))
     archives = _Archives()
     base = metadata.parent
     files: set[str] = set()
@@ -330,9 +288,7 @@ def import_npz(
             row = {c: str(table.columns[c][i]) for c in table.header}
             line = int(table.lines[i])
             files.add(row[fc].strip())
-            read = partial(
-                _row_pieces, line, table.file, row, base, cfg, arrays, archives, meta_cols, scale=scale, rtol=tol
-            )
+            read = partial(_row_pieces, line, table.file, row, base, spec, arrays, archives, meta_cols)
             yield table.file, row[tc].strip(), row.get(oc, "").strip(), read
 
     try:

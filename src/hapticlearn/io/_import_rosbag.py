@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from functools import partial
 from pathlib import Path
@@ -11,27 +12,19 @@ import numpy as np
 
 from .._trialset import TrialSet
 from ..utils import progress
-from ._import_common import (
-    Collector,
-    ImportReport,
-    ImportValidationError,
-    ModalitySpec,
-    OnError,
-    Piece,
-    _str_list,
-    check_options,
-    import_trials,
-    labels_option,
-    meta_value,
-    parse_modalities,
-    read_options,
-    signals_from_columns,
-)
-from ._import_csv import _file_infos
+from ._import_assemble import Piece, import_trials
+from ._import_errors import Collector, ImportReport, ImportValidationError
+from ._import_files import compile_pattern, file_infos
+from ._import_labels import labels_of
+from ._import_mapping import ModalitySpec, parse_modalities, str_list
+from ._import_signals import signals_from_columns
+from ._import_spec import CLOCKS, ImportSpec, resolve_spec
+from ._import_values import meta_value
 
 __all__ = ["import_rosbag"]
 
-BAG_KEYS = ("topics", "ep", "ep_topic", "object", "pattern", "files_table", "clock", "ignore", "labels", "rtol")
+#: The ImportSpec fields import_rosbag reads, besides those every importer reads.
+BAG_OPTIONS = ("topics", "ep", "ep_topic", "object", "pattern", "files_table", "clock")
 END_MARKERS = ("", "none", "end", "stop")
 
 
@@ -48,6 +41,7 @@ def _discover(folder: Path) -> list[Path]:
 
 
 def _parse_topics(raw: Any, where: str) -> list[ModalitySpec]:
+    """Parse ``{topic: {modality, fields, ch_names, units, sensor, sfreq, clock}}``; the topic goes in ``extra``."""
     if not isinstance(raw, Mapping) or not raw:
         raise ImportValidationError(where, None, "topics", "give at least one topic: {topic: {modality, fields}}")
     specs: list[ModalitySpec] = []
@@ -62,19 +56,21 @@ def _parse_topics(raw: Any, where: str) -> list[ModalitySpec]:
         body.setdefault("fields", ["data"])
         ch_names = body.pop("ch_names", None)
         units = body.pop("units", None)
-        spec = parse_modalities({modality: body}, where, column_key="fields", extra_keys=("clock",))[0]
-        topic_clock = spec.extra.get("clock")
-        if topic_clock is not None and topic_clock not in ("header", "bag"):
-            raise ImportValidationError(where, None, f"{key}.clock", f"must be 'header' or 'bag', got {topic_clock!r}")
-        if spec.name in {s.name for s in specs}:
-            raise ImportValidationError(where, None, key, f"modality {spec.name!r} comes from two topics")
-        spec.extra = {
+        parsed = parse_modalities({modality: body}, where, column_key="fields", extra_keys=("clock",))[0]
+        topic_clock = parsed.extra.get("clock")
+        if topic_clock is not None and topic_clock not in CLOCKS:
+            raise ImportValidationError(
+                where, None, f"{key}.clock", f"must be one of {list(CLOCKS)}, got {topic_clock!r}"
+            )
+        if parsed.name in {s.name for s in specs}:
+            raise ImportValidationError(where, None, key, f"modality {parsed.name!r} comes from two topics")
+        parsed.extra = {
             "topic": str(topic),
             "clock": topic_clock,
-            "ch_names": None if ch_names is None else _str_list(ch_names, where, f"{key}.ch_names"),
-            "units": None if units is None else _str_list(units, where, f"{key}.units"),
+            "ch_names": None if ch_names is None else str_list(ch_names, where, f"{key}.ch_names"),
+            "units": None if units is None else str_list(units, where, f"{key}.units"),
         }
-        specs.append(spec)
+        specs.append(parsed)
     return specs
 
 
@@ -107,16 +103,15 @@ def _stamp(msg: Any, received: int, clock: str, file: str, row: int, topic: str)
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
-def _read_bag(
-    path: Path, info: Mapping[str, str], cfg: Mapping[str, Any], specs: Sequence[ModalitySpec], rtol: float
-) -> list[Piece]:
+def _read_bag(path: Path, info: Mapping[str, str], spec: ImportSpec, modalities: Sequence[ModalitySpec]) -> list[Piece]:
+    """The one trial a bag holds: every mapped topic, cut into EP windows on the common clock."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     file = str(path)
-    clock = cfg.get("clock", "header")
-    ep_topic = cfg.get("ep_topic")
-    by_topic = {s.extra["topic"]: s for s in specs}
+    clock = spec.clock
+    ep_topic = spec.ep_topic
+    by_topic = {m.extra["topic"]: m for m in modalities}
     times: dict[str, list[int]] = {t: [] for t in by_topic}
     values: dict[str, list[list[float]]] = {t: [] for t in by_topic}
     markers: list[tuple[int, str, int]] = []
@@ -132,7 +127,7 @@ def _read_bag(
                 raise ImportValidationError(file, None, topic, "missing channel: topic not in the bag")
         if ep_topic is not None and ep_topic not in present:
             raise ImportValidationError(file, None, ep_topic, "the EP topic is not in the bag")
-        allowed = set(by_topic) | {ep_topic} | set(cfg.get("ignore") or [])
+        allowed = set(by_topic) | {ep_topic} | set(spec.ignore)
         for topic in sorted(present):
             if topic not in allowed:
                 raise ImportValidationError(
@@ -155,14 +150,14 @@ def _read_bag(
                 )
                 markers.append((stamp, str(getattr(msg, "data", "")).strip(), row))
                 continue
-            spec = by_topic[conn.topic]
-            vals = _values(msg, spec.columns, file, row, conn.topic)
+            modality = by_topic[conn.topic]
+            vals = _values(msg, modality.columns, file, row, conn.topic)
             if values[conn.topic] and len(vals) != len(values[conn.topic][0]):
                 raise ImportValidationError(
                     file, row, conn.topic, f"{len(vals)} values where earlier messages had {len(values[conn.topic][0])}"
                 )
             values[conn.topic].append(vals)
-            times[conn.topic].append(_stamp(msg, received, spec.extra["clock"] or clock, file, row, conn.topic))
+            times[conn.topic].append(_stamp(msg, received, modality.extra["clock"] or clock, file, row, conn.topic))
     finally:
         reader.close()
 
@@ -172,7 +167,7 @@ def _read_bag(
     first = min(ts[0] for ts in times.values())
     last = max(max(ts) for ts in times.values())
     if ep_topic is None:
-        ep = info.get("ep") or cfg.get("ep")
+        ep = info.get("ep") or spec.ep
         if not ep:
             raise ImportValidationError(file, None, "ep", "no EP: give ep, ep_topic or a pattern with (?P<ep>...)")
         windows = [(str(ep), first, last + 1, None)]
@@ -198,22 +193,24 @@ def _read_bag(
     meta["t0"] = windows[0][1] / 1e9
     for ep, start, end, _ in windows:
         signals[ep] = {}
-        for spec in specs:
-            topic = spec.extra["topic"]
+        for modality in modalities:
+            topic = modality.extra["topic"]
             t = np.asarray(times[topic], dtype=np.int64)
             idx = np.flatnonzero((t >= start) & (t < end))
             if idx.size == 0:
                 raise ImportValidationError(file, None, topic, f"empty: no messages during EP {ep!r}")
             data = np.asarray([values[topic][i] for i in idx], dtype=np.float64)
             n_ch = data.shape[1]
-            names = spec.extra["ch_names"] or (
-                spec.columns if n_ch == len(spec.columns) else [f"{spec.columns[0]}[{j}]" for j in range(n_ch)]
+            names = modality.extra["ch_names"] or (
+                modality.columns
+                if n_ch == len(modality.columns)
+                else [f"{modality.columns[0]}[{j}]" for j in range(n_ch)]
             )
             if len(names) != n_ch:
                 raise ImportValidationError(
                     file, int(idx[0]), topic, f"{n_ch} values per message but {len(names)} ch_names"
                 )
-            units = spec.extra["units"]
+            units = modality.extra["units"]
             if units is not None and len(units) != n_ch:
                 raise ImportValidationError(
                     file, int(idx[0]), topic, f"{n_ch} values per message but {len(units)} units"
@@ -221,13 +218,13 @@ def _read_bag(
             fields = [f"{topic}[{j}]" for j in range(n_ch)]
             columns = dict(zip(fields, data.T))
             columns[topic] = (t[idx] - start) / 1e9  # the timestamps: errors in them name the topic
-            sub = ModalitySpec(spec.name, fields, names, spec.sfreq, units, spec.sensor)
+            sub = ModalitySpec(modality.name, fields, names, modality.sfreq, units, modality.sensor)
             signals[ep].update(
-                signals_from_columns(columns, idx, [sub], time=topic, time_scale=1.0, file=file, rtol=rtol)
+                signals_from_columns(columns, idx, [sub], time=topic, time_scale=1.0, file=file, rtol=spec.rtol)
             )
-            meta[f"tstart__{ep}__{spec.name}"] = float((t[idx[0]] - start) / 1e9)
+            meta[f"tstart__{ep}__{modality.name}"] = float((t[idx[0]] - start) / 1e9)
     trial_id = info.get("trial") or path.stem
-    object_id = info.get("object") or cfg.get("object")
+    object_id = info.get("object") or spec.object
     if not object_id:
         raise ImportValidationError(
             file, None, "object", "no object: give object, a pattern with (?P<object>...) or a files table"
@@ -237,23 +234,10 @@ def _read_bag(
 
 def import_rosbag(
     path: str | Path,
-    mapping: str | Path | Mapping[str, Any] | None = None,
+    spec: ImportSpec | Mapping[str, Any] | str | os.PathLike[str] | None = None,
     *,
-    topics: Mapping[str, Any] | None = None,
-    ep: str | None = None,
-    ep_topic: str | None = None,
-    object: str | None = None,
-    pattern: str | None = None,
-    files_table: str | Path | None = None,
-    clock: str | None = None,
-    ignore: Sequence[str] | None = None,
-    labels: str | Path | Mapping[str, Any] | None = None,
-    label_columns: Sequence[str] | None = None,
-    multilabels: Mapping[str, Any] | None = None,
-    object_id_column: str | None = None,
-    rtol: float | None = None,
-    on_error: OnError = "raise",
     verbose: bool | None = None,
+    **overrides: Any,
 ) -> tuple[TrialSet, ImportReport]:
     """Import ROS 1 (``.bag``) and ROS 2 (folder with ``metadata.yaml``) bags, one trial per bag.
 
@@ -267,71 +251,58 @@ def import_rosbag(
     ----------
     path : path
         A bag, or a folder of bags (``.bag`` files and ROS 2 bag folders).
-    mapping : path or dict, optional
-        YAML/JSON file or dict with any of the keyword options as keys; keywords override it.
-    topics : dict
-        ``{topic: {modality, fields, ch_names, units, sensor, sfreq, clock}}``. ``fields`` are message
-        attribute paths (``wrench.force.x``; default ``data``); a field holding an array gives one
-        channel per element. The sampling rate comes from the timestamps (and is checked against
-        ``sfreq`` when given).
-    ep, ep_topic : str, optional
-        The EP of every bag, or a ``std_msgs/String`` topic whose messages name the EP starting at
-        that time (``""``, ``none``, ``end`` or ``stop`` end an EP without starting one).
-    object, pattern, files_table : optional
-        The object of every bag, or a regular expression on bag names (groups ``trial``,
-        ``object``, ``ep``, metadata), or a CSV (``file``, ``trial``, ``object``, ...).
-    clock : {"header", "bag"}, default="header"
-        The clock of every topic without its own ``clock`` (topics whose messages have no header
-        need ``clock: bag``). EP markers without a header use the receive time.
-    ignore : list of str, optional
-        Topics in the bags that are not imported; any other unmapped topic is an error.
-    labels, label_columns, multilabels, object_id_column, rtol, on_error
-        As in :func:`import_csv`.
+    spec : ImportSpec, dict or path, optional
+        The options, or a mapping read with :meth:`ImportSpec.from_mapping`. Its ``topics`` are
+        ``{topic: {modality, fields, ch_names, units, sensor, sfreq, clock}}``: ``fields`` are
+        message attribute paths (``wrench.force.x``; default ``data``); a field holding an array
+        gives one channel per element. The sampling rate comes from the timestamps (and is checked
+        against ``sfreq`` when given).
+    verbose : bool, optional
+        Show a progress bar.
+    **overrides
+        :class:`ImportSpec` fields that replace the spec's (``None`` leaves a field as it is).
+        import_rosbag reads ``topics``, ``ep``, ``ep_topic``, ``object``, ``pattern``,
+        ``files_table``, ``clock`` and those every importer reads (see :func:`import_csv`);
+        ``ignore`` lists topics.
 
     Returns
     -------
     trials : TrialSet
     report : ImportReport
+
+    Notes
+    -----
+    The EP is ``ep`` for the whole bag, or each message on ``ep_topic`` (a ``std_msgs/String``)
+    names the EP starting at that time (``""``, ``none``, ``end`` or ``stop`` end an EP without
+    starting one). Topics whose messages have no header need ``clock: bag``; EP markers without a
+    header use the receive time.
     """
     try:
         import rosbags  # noqa: F401
     except ImportError as err:  # pragma: no cover - rosbags is in the 'ros' extra
         raise ImportError("importing ROS bags needs rosbags: pip install 'hapticlearn[ros]'") from err
     path = Path(path)
-    cfg, where = read_options(
-        mapping,
-        BAG_KEYS,
-        topics=topics,
-        ep=ep,
-        ep_topic=ep_topic,
-        object=object,
-        pattern=pattern,
-        files_table=files_table,
-        clock=clock,
-        ignore=ignore,
-        rtol=rtol,
-    )
-    if cfg.get("clock", "header") not in ("header", "bag"):
-        raise ImportValidationError(where, None, "clock", f"must be 'header' or 'bag', got {cfg['clock']!r}")
-    specs = _parse_topics(cfg.get("topics"), where)
-    _, tol = check_options(cfg, where)
+    spec = resolve_spec(spec, overrides, importer="import_rosbag", options=BAG_OPTIONS)
+    modalities = _parse_topics(spec.topics, spec.origin)
     if not path.exists():
         raise ImportValidationError(path, None, "", "no such file or folder")
     folder = path if path.is_dir() and not _is_ros2(path) else path.parent
-    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, folder)
-    collector = Collector(on_error, ImportReport(str(path)))
+    label_spec = labels_of(spec, folder)
+    collector = Collector(spec.on_error, ImportReport(str(path)))
+    pattern = compile_pattern(spec.pattern, spec.origin)
     if path.is_file() or _is_ros2(path):
-        single = cfg.get("pattern")
-        infos = _file_infos(folder, {"pattern": single}, where, collector, discover=lambda _: [path], what="bags")
+        infos = file_infos(folder, collector, pattern=pattern, discover=lambda _: [path], what="bags")
     else:
-        infos = _file_infos(folder, cfg, where, collector, discover=_discover, what="bags")
+        infos = file_infos(
+            folder, collector, pattern=pattern, files_table=spec.files_table, discover=_discover, what="bags"
+        )
     collector.report.n_files = len(infos)
     jobs = (
         (
             str(bag),
             info.get("trial") or bag.stem,
-            info.get("object") or cfg.get("object") or "",
-            partial(_read_bag, bag, info, cfg, specs, tol),
+            info.get("object") or spec.object or "",
+            partial(_read_bag, bag, info, spec, modalities),
         )
         for bag, info in progress(infos, desc="importing bags", verbose=verbose)
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from functools import partial
 from pathlib import Path
@@ -12,29 +13,19 @@ import pandas as pd
 
 from .._trialset import TrialSet
 from ..utils import progress
-from ._import_common import (
-    Collector,
-    ImportReport,
-    ImportValidationError,
-    ModalitySpec,
-    OnError,
-    Piece,
-    check_columns,
-    check_options,
-    default_ep_column,
-    import_trials,
-    labels_option,
-    meta_value,
-    parse_modalities,
-    read_csv_text,
-    read_options,
-    signals_from_columns,
-    to_float,
-)
+from ._import_assemble import Piece, import_trials
+from ._import_errors import Collector, ImportReport, ImportValidationError
+from ._import_labels import labels_of
+from ._import_mapping import ModalitySpec, check_columns, check_rates, parse_modalities
+from ._import_signals import signals_from_columns
+from ._import_spec import ImportSpec, fill_column_defaults, resolve_spec
+from ._import_text import read_csv_text
+from ._import_values import meta_value, to_float
 
 __all__ = ["import_table"]
 
-TABLE_KEYS = (
+#: The ImportSpec fields import_table reads, besides those every importer reads.
+TABLE_OPTIONS = (
     "modalities",
     "trial_column",
     "ep_column",
@@ -45,9 +36,6 @@ TABLE_KEYS = (
     "time",
     "time_unit",
     "sfreq",
-    "ignore",
-    "labels",
-    "rtol",
 )
 
 
@@ -105,33 +93,31 @@ def _trial_pieces(
     idx: np.ndarray,
     columns: Mapping[str, np.ndarray],
     rows: np.ndarray,
-    cfg: Mapping[str, Any],
-    specs: Sequence[ModalitySpec],
-    *,
-    scale: float,
-    rtol: float,
+    spec: ImportSpec,
+    modalities: Sequence[ModalitySpec],
 ) -> list[Piece]:
+    """The one piece of trial ``trial_id`` (rows ``idx`` of the table): its EPs, object and metadata."""
     r = rows[idx]
-    oc = cfg["object_column"]
+    oc = spec.object_column
     object_id = _constant(file, columns[oc][idx], r, oc, f"trial {trial_id!r} needs one non-empty object")
     meta: dict[str, Any] = {}
-    for c in cfg.get("meta_columns") or []:
+    for c in spec.meta_columns or ():
         meta[c] = meta_value(
             _constant(file, columns[c][idx], r, c, f"metadata must be constant within trial {trial_id!r}")
         )
-    ec = cfg.get("ep_column")
+    ec = spec.ep_column
     eps = np.array([_key(v) for v in columns[ec][idx].tolist()], dtype=object) if ec else None
-    mc = cfg.get("modality_column")
+    mc = spec.modality_column
     mods = np.array([_key(v) for v in columns[mc][idx].tolist()], dtype=object) if mc else None
-    by_name = {s.name: s for s in specs}
+    by_name = {s.name: s for s in modalities}
     signals: dict[str, dict] = {}
-    ep_names = list(dict.fromkeys(eps.tolist())) if eps is not None else [cfg["ep"]]
+    ep_names = list(dict.fromkeys(eps.tolist())) if eps is not None else [spec.ep]
     for ep in ep_names:
         sel = idx if eps is None else idx[eps == ep]
         if not ep:
             raise ImportValidationError(file, int(rows[sel[0]]), ec, "empty EP name")
         if mods is None:
-            groups = [(specs, sel)]
+            groups = [(modalities, sel)]
         else:
             sub = mods[eps == ep] if eps is not None else mods
             groups = []
@@ -141,7 +127,7 @@ def _trial_pieces(
                     raise ImportValidationError(
                         file, int(rows[msel[0]]), mc, f"unknown modality {m!r}; the mapping has {sorted(by_name)}"
                     )
-                others = [c for s in specs if s.name != m for c in s.columns]
+                others = [c for s in modalities if s.name != m for c in s.columns]
                 for c in others:
                     vals = to_float(columns[c][msel], file, rows[msel], c)
                     if (~np.isnan(vals)).any():
@@ -153,7 +139,7 @@ def _trial_pieces(
                             f"a value in a row of modality {m!r}: channel of another modality",
                         )
                 groups.append(([by_name[m]], msel))
-            missing = [s.name for s in specs if s.name not in set(sub.tolist())]
+            missing = [s.name for s in modalities if s.name not in set(sub.tolist())]
             if missing:
                 raise ImportValidationError(
                     file, int(rows[sel[0]]), mc, f"trial {trial_id!r}, EP {ep!r}: no rows of modality {missing[0]!r}"
@@ -161,62 +147,53 @@ def _trial_pieces(
         signals[ep] = {}
         for group_specs, gsel in groups:
             needed = [c for s in group_specs for c in s.columns]
-            for key in (cfg.get("time"), *(s.time for s in group_specs)):
+            for key in (spec.time, *(s.time for s in group_specs)):
                 if key is not None and key not in needed:
                     needed.append(key)
             cols = {c: columns[c][gsel] for c in needed}
             signals[ep].update(
                 signals_from_columns(
-                    cols, rows[gsel], group_specs, time=cfg.get("time"), time_scale=scale, file=file, rtol=rtol
+                    cols,
+                    rows[gsel],
+                    group_specs,
+                    time=spec.time,
+                    time_scale=spec.time_scale,
+                    file=file,
+                    rtol=spec.rtol,
                 )
             )
-        signals[ep] = {s.name: signals[ep][s.name] for s in specs}
+        signals[ep] = {s.name: signals[ep][s.name] for s in modalities}
     return [Piece(file, trial_id, object_id, signals, meta, int(r[0]))]
 
 
 def import_table(
     path: str | Path,
-    mapping: str | Path | Mapping[str, Any] | None = None,
+    spec: ImportSpec | Mapping[str, Any] | str | os.PathLike[str] | None = None,
     *,
-    modalities: Mapping[str, Any] | None = None,
-    trial_column: str | None = None,
-    ep_column: str | None = None,
-    ep: str | None = None,
-    object_column: str | None = None,
-    modality_column: str | None = None,
-    meta_columns: Sequence[str] | None = None,
-    time: str | None = None,
-    time_unit: str | None = None,
-    sfreq: float | None = None,
-    ignore: Sequence[str] | None = None,
-    labels: str | Path | Mapping[str, Any] | None = None,
-    label_columns: Sequence[str] | None = None,
-    multilabels: Mapping[str, Any] | None = None,
-    object_id_column: str | None = None,
-    rtol: float | None = None,
-    on_error: OnError = "raise",
     verbose: bool | None = None,
+    **overrides: Any,
 ) -> tuple[TrialSet, ImportReport]:
     """Import a long-format table: one row per sample of one trial and EP, one column per channel.
+
+    Columns name the trial (``trial_column``), the EP (``ep_column``; with a constant ``ep``, every
+    trial has that one EP) and the object (``object_column``) of every row. For tables that mix
+    rates, a ``modality_column`` names the modality of every row; a row fills only its modality's
+    columns (the others must be empty), so every modality keeps its own rate. ``meta_columns`` must
+    be constant within a trial and are kept as trial metadata.
 
     Parameters
     ----------
     path : path
         A ``.csv`` file or a ``.parquet`` / ``.pq`` file (read with pyarrow).
-    mapping : path or dict, optional
-        YAML/JSON file or dict with any of the keyword options as keys; keywords override it.
-    modalities : dict
-        ``{modality: [columns]}`` or ``{modality: {columns, ch_names, units, sensor, sfreq, time}}``.
-    trial_column, ep_column, object_column : str, default="trial", "ep", "object"
-        Columns naming the trial, the EP and the object of every row. With ``ep_column=None``
-        every trial has the one EP ``ep``.
-    modality_column : str, optional
-        For tables that mix rates: a column naming the modality of every row; a row fills only its
-        modality's columns (the others must be empty), so every modality keeps its own rate.
-    meta_columns : list of str, optional
-        Columns constant within a trial, kept as trial metadata.
-    time, time_unit, sfreq, ignore, labels, label_columns, multilabels, object_id_column, rtol, on_error
-        As in :func:`import_csv`.
+    spec : ImportSpec, dict or path, optional
+        The options, or a mapping read with :meth:`ImportSpec.from_mapping`.
+    verbose : bool, optional
+        Show a progress bar.
+    **overrides
+        :class:`ImportSpec` fields that replace the spec's (``None`` leaves a field as it is).
+        import_table reads ``modalities``, ``trial_column``, ``ep_column``, ``ep``,
+        ``object_column``, ``modality_column``, ``meta_columns``, ``time``, ``time_unit``, ``sfreq``
+        and those every importer reads (see :func:`import_csv`).
 
     Returns
     -------
@@ -224,28 +201,10 @@ def import_table(
     report : ImportReport
     """
     path = Path(path)
-    cfg, where = read_options(
-        mapping,
-        TABLE_KEYS,
-        modalities=modalities,
-        trial_column=trial_column,
-        ep_column=ep_column,
-        ep=ep,
-        object_column=object_column,
-        modality_column=modality_column,
-        meta_columns=meta_columns,
-        time=time,
-        time_unit=time_unit,
-        sfreq=sfreq,
-        ignore=ignore,
-        rtol=rtol,
-    )
-    cfg.setdefault("trial_column", "trial")
-    cfg.setdefault("object_column", "object")
-    default_ep_column(cfg, where)
-    specs = parse_modalities(cfg.get("modalities"), where, default_sfreq=cfg.get("sfreq"))
-    scale, tol = check_options(cfg, where, specs)
-    label_spec = labels_option(cfg, where, labels, label_columns, multilabels, object_id_column, path.parent)
+    spec = fill_column_defaults(resolve_spec(spec, overrides, importer="import_table", options=TABLE_OPTIONS))
+    modalities = parse_modalities(spec.modalities, spec.origin, default_sfreq=spec.sfreq)
+    check_rates(modalities, spec.time, spec.origin)
+    label_spec = labels_of(spec, path.parent)
 
     file = str(path)
     if not path.is_file():
@@ -256,12 +215,12 @@ def import_table(
     else:
         text = read_csv_text(path)
         header, columns, rows = text.header, text.columns, text.lines
-    collector = Collector(on_error, ImportReport(file, n_files=1))
-    tc, oc = cfg["trial_column"], cfg["object_column"]
-    structural = [tc, oc, *(cfg[k] for k in ("ep_column", "modality_column", "time") if cfg.get(k) is not None)]
-    structural += [s.time for s in specs if s.time is not None] + (cfg.get("meta_columns") or [])
-    expected = list(dict.fromkeys([*structural, *(c for s in specs for c in s.columns)]))
-    check_columns(header, expected, cfg.get("ignore") or [], file, row=None if parquet else 1)
+    collector = Collector(spec.on_error, ImportReport(file, n_files=1))
+    tc, oc = spec.trial_column, spec.object_column
+    structural = [tc, oc, *(c for c in (spec.ep_column, spec.modality_column, spec.time) if c is not None)]
+    structural += [s.time for s in modalities if s.time is not None] + list(spec.meta_columns or ())
+    expected = list(dict.fromkeys([*structural, *(c for s in modalities for c in s.columns)]))
+    check_columns(header, expected, spec.ignore, file, row=None if parquet else 1)
     if len(rows) == 0:
         raise ImportValidationError(file, None, "", "empty table: no rows")
 
@@ -280,7 +239,7 @@ def import_table(
             file,
             trial,
             _key(columns[oc][idx[0]]),
-            partial(_trial_pieces, file, trial, idx, columns, rows, cfg, specs, scale=scale, rtol=tol),
+            partial(_trial_pieces, file, trial, idx, columns, rows, spec, modalities),
         )
         for trial, idx in progress(groups, desc="importing trials", verbose=verbose)
     )
