@@ -14,6 +14,7 @@ from ._tactile_pac import PACDownsampler, PACStableCrop, unroll_pac
 from ._tactile_pca import ElectrodePCA
 from ._tactile_resample import FixedLengthResampler, TrimCompress, resample_signal, subsample_to
 from ._tactile_scaling import BaselineZeroing, SignalMinMaxScaler, SignalStandardScaler
+from ._touch_disc import TouchDisc
 
 __all__ = [
     "BaselineZeroing",
@@ -34,6 +35,7 @@ __all__ = [
     "SignalMinMaxScaler",
     "SignalStandardScaler",
     "SubsampleAugmenter",
+    "TouchDisc",
     "TrimCompress",
     "blot_mask",
     "collect_images",
