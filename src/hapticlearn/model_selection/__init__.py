@@ -4,6 +4,7 @@ Nothing here imports a model, a dataset or the evaluation runner: models import 
 tuning and early-stopping splits), and :mod:`hapticlearn.evaluation` builds ``Task``/``Evaluation`` on top.
 """
 
+from ._draws import LeaveOneSetOutCases, WithinSetCases, balanced_counts
 from ._inner_cv import fit_search, object_inner_cv
 from ._metrics import (
     accuracy,
@@ -38,6 +39,7 @@ __all__ = [
     "AdjectiveStratifiedObjectSplit",
     "CategoryCoveringObjectSplit",
     "LeaveOneObjectOut",
+    "LeaveOneSetOutCases",
     "ObjectGroupKFold",
     "ObjectOverlapError",
     "ObjectStratifiedGroupKFold",
@@ -45,7 +47,9 @@ __all__ = [
     "RepeatedObjectShuffleSplit",
     "TrainValTestObjectSplit",
     "WithinObjectTrialSplit",
+    "WithinSetCases",
     "accuracy",
+    "balanced_counts",
     "bootstrap_ci",
     "check_object_disjoint",
     "check_split",
