@@ -7,6 +7,7 @@ from ._deep import DeepFusionClassifier, make_fusion_module
 from ._posterior import (
     ConcatenationNNFusion,
     PosteriorProductFusion,
+    SequencePrefix,
     WeightedAverageFusion,
     fractional_distance,
     posterior_product,
@@ -17,6 +18,7 @@ __all__ += [
     "ConcatenationNNFusion",
     "DeepFusionClassifier",
     "PosteriorProductFusion",
+    "SequencePrefix",
     "WeightedAverageFusion",
     "fractional_distance",
     "make_fusion_module",

@@ -1,15 +1,23 @@
 """Decision-level fusion of probabilistic classifiers over modalities, with missing modalities (Corradi et al. 2017).
 
 Every estimator here takes named per-modality classifiers, ``[("vision", clf_v), ("touch", clf_t), ...]``,
-and data as a dict ``{modality: X_m}``. Training data of different modalities need not be paired:
-``y`` may be one label array (paired cases) or a dict of label arrays, one per modality.
+and data as a :class:`~hapticlearn.MultimodalArrays` (or a plain dict ``{modality: X_m}``, read the same way),
+so :class:`~hapticlearn.evaluation.Evaluation` and ``cross_validate`` can slice cases. What one case holds:
+
+* a **sequence modality** is a 3-D array ``(n_cases, m, d)`` (touches): rows that are all NaN are padding;
+  at fit every element is one training row with its case's label, at predict the sequence is accumulated;
+* any other array has one item per case: a 2-D array ``(n_cases, d)`` of vectors, or an object array of
+  per-case items (images, keypoint descriptor sets) handed to the modality's estimator as a list.
+
+Training data of different modalities need not be paired: unpaired samples are cases that lack the other
+modalities, or (plain dicts) ``y`` is a dict of label arrays, one per modality.
 
 Missing modalities
 ------------------
 * **At fit**: a modality with no data (key absent, ``None``, or every case missing) is left out;
   ``modalities_`` lists the modalities that were fitted and predictions use only those.
 * **At predict**: a case lacks a modality when its entry is ``None`` or all NaN (a NaN row of a 2-D
-  array, an all-NaN ``(m, d)`` block of a 3-D touch array, ``None`` in a list). Each case is fused
+  array, an all-NaN ``(m, d)`` block of a 3-D touch array, ``None`` in an object array). Each case is fused
   over the modalities it has; a case with exactly one modality gets that modality's posterior
   unchanged; a case with none gets the uniform distribution. :meth:`modalities_used` returns the
   ``(n_cases, n_modalities)`` mask behind every prediction, and ``predict_proba(X, return_modalities=True)``
@@ -26,12 +34,15 @@ from collections.abc import Mapping, Sequence
 from numbers import Real
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, clone
+from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin, clone
 from sklearn.utils.validation import check_is_fitted
+
+from .._multimodal import MultimodalArrays
 
 __all__ = [
     "ConcatenationNNFusion",
     "PosteriorProductFusion",
+    "SequencePrefix",
     "WeightedAverageFusion",
     "fractional_distance",
     "posterior_product",
@@ -110,9 +121,8 @@ def fractional_distance(A, B, *, p: float = 0.1, root: bool = True, chunk: int =
 
 
 def _is_sequence_input(X) -> bool:
-    if isinstance(X, np.ndarray):
-        return X.dtype == object or X.ndim == 3
-    return True
+    """A sequence modality is a 3-D numeric array ``(n_cases, m, d)``; anything else has one item per case."""
+    return isinstance(X, np.ndarray) and X.dtype != object and X.ndim == 3
 
 
 def _available(X, n: int | None = None) -> np.ndarray:
@@ -137,9 +147,11 @@ def _available(X, n: int | None = None) -> np.ndarray:
 
 
 def _take(X, idx: np.ndarray):
-    if isinstance(X, np.ndarray):
+    """Cases ``idx`` of one modality; per-case items (object arrays, lists) as a list, for image estimators."""
+    if isinstance(X, np.ndarray) and X.dtype != object:
         return X[idx]
-    return [X[i] for i in np.flatnonzero(idx)] if idx.dtype == bool else [X[i] for i in idx]
+    idx = np.flatnonzero(idx) if np.asarray(idx).dtype == bool else idx
+    return [X[i] for i in idx]
 
 
 def _n_cases(X: Mapping, names: Sequence[str]) -> int:
@@ -155,21 +167,15 @@ def _rows_for_fit(Xm, ym: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Training rows of one modality: sequences of touches are flattened, each touch keeps its case's label."""
     mask = _available(Xm, len(ym))
     if not _is_sequence_input(Xm):
-        return np.asarray(Xm, dtype=float)[mask], ym[mask]
-    rows, labels = [], []
-    for case, label, ok in zip(Xm, ym, mask):
-        if not ok:
-            continue
-        arr = np.atleast_2d(np.asarray(case, dtype=float))
-        arr = arr[~np.all(np.isnan(arr), axis=1)]
-        rows.append(arr)
-        labels.extend([label] * len(arr))
-    return np.concatenate(rows, axis=0), np.asarray(labels)
+        return _take(Xm, mask), ym[mask]
+    flat = Xm[mask].reshape(-1, Xm.shape[2])
+    keep = ~np.all(np.isnan(flat), axis=1)
+    return flat[keep], np.repeat(ym[mask], Xm.shape[1])[keep]
 
 
 def _check_dict(X, what: str) -> Mapping:
     if not isinstance(X, Mapping):
-        raise TypeError(f"{what} must be a dict {{modality: data}}, got {type(X).__name__}")
+        raise TypeError(f"{what} must be MultimodalArrays or a dict {{modality: data}}, got {type(X).__name__}")
     return X
 
 
@@ -183,6 +189,50 @@ def _labels_for(y, name: str, Xm) -> np.ndarray:
     if len(ym) != len(Xm):
         raise ValueError(f"modality {name!r} has {len(Xm)} cases but {len(ym)} labels")
     return ym
+
+
+class SequencePrefix(TransformerMixin, BaseEstimator):
+    """Keep the first ``n`` elements of a sequence modality: the first ``n`` touches of every case.
+
+    A step in front of a fusion, ``make_pipeline(SequencePrefix(5), fusion)``, scores it with five touches at
+    test (a learning curve over touches is one pipeline per ``n``). Cases with fewer elements keep theirs.
+
+    Parameters
+    ----------
+    n : int, default=1
+    modality : str, default="touch"
+        The sequence modality, a 3-D array ``(n_cases, m, d)`` of :class:`~hapticlearn.MultimodalArrays`.
+
+    Examples
+    --------
+    >>> X = MultimodalArrays({"touch": np.ones((2, 4, 3)), "vision": np.zeros((2, 5))})
+    >>> SequencePrefix(2).fit_transform(X)["touch"].shape
+    (2, 2, 3)
+    """
+
+    def __init__(self, n=1, *, modality="touch"):
+        self.n = n
+        self.modality = modality
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.requires_fit = False
+        tags.input_tags.two_d_array = False
+        return tags
+
+    def fit(self, X, y=None):
+        """Check ``n``; learns nothing."""
+        if not isinstance(self.n, (int, np.integer)) or self.n < 1:
+            raise ValueError(f"SequencePrefix: n must be a positive integer, got {self.n!r}")
+        return self
+
+    def transform(self, X) -> MultimodalArrays:
+        """``X`` with its sequence modality cut to the first ``n`` elements."""
+        self.fit(X)
+        X = _check_dict(X, "X")
+        if not _is_sequence_input(X.get(self.modality)):
+            raise ValueError(f"SequencePrefix: modality {self.modality!r} is not a 3-D sequence array in X")
+        return MultimodalArrays({k: v[:, : self.n] if k == self.modality else v for k, v in X.items()})
 
 
 class _ModalityFusionBase(ClassifierMixin, BaseEstimator):
@@ -519,7 +569,7 @@ class ConcatenationNNFusion(ClassifierMixin, BaseEstimator):
         if trans is not None:
             V = trans.transform(V)
         train, cls = self.train_[name]
-        D = fractional_distance(V, train, p=self.p, root=self.root)
+        D = fractional_distance(np.asarray(V, dtype=float), train, p=self.p, root=self.root)
         K = len(self.classes_)
         out = np.full((len(V), K), np.nan)
         for c in np.unique(cls):
@@ -545,7 +595,7 @@ class ConcatenationNNFusion(ClassifierMixin, BaseEstimator):
                 d = self._class_distance(name, np.concatenate(seqs, axis=0))
                 sequences.append((rows, np.split(d, np.cumsum(lengths)[:-1])))
             else:
-                fixed[rows] += self._class_distance(name, np.asarray(Xm, dtype=float))
+                fixed[rows] += self._class_distance(name, Xm)
         return used, fixed, sequences
 
     def decision_function(self, X, return_modalities: bool = False):

@@ -6,10 +6,14 @@ import numpy as np
 import pytest
 from sklearn.decomposition import PCA
 from sklearn.naive_bayes import GaussianNB
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import FunctionTransformer
 
+from hapticlearn import MultimodalArrays
 from hapticlearn.fusion import (
     ConcatenationNNFusion,
     PosteriorProductFusion,
+    SequencePrefix,
     WeightedAverageFusion,
     fractional_distance,
     posterior_product,
@@ -155,7 +159,7 @@ def test_fusion_input_errors():
     fusion = PosteriorProductFusion([("vision", GaussianNB()), ("touch", GaussianNB())])
     with pytest.raises(ValueError, match="no estimator is named"):
         fusion.fit({"sound": X["touch"]}, y)
-    with pytest.raises(TypeError, match="dict"):
+    with pytest.raises(TypeError, match="MultimodalArrays or a dict"):
         fusion.fit(X["touch"], y)
     fusion.fit(X, y)
     with pytest.raises(ValueError, match="different numbers of cases"):
@@ -207,3 +211,63 @@ def test_product_property_equals_normalised_elementwise_product():
         np.testing.assert_allclose(posterior_product(probas[::-1]), out, rtol=1e-12)  # order does not matter
 
     check()
+
+
+# -- MultimodalArrays: unpaired samples as rows that lack a modality, cases as rows that have all -----------
+
+
+def _unpaired_rows(seed=0):
+    """Photo-only rows, touch-only rows (one touch, NaN padding) and paired test cases with three touches."""
+    rng = np.random.default_rng(seed)
+    y_v, y_t, y_c = np.repeat([0, 1, 2], 6), np.repeat([0, 1, 2], 8), np.array([0, 1, 2, 2])
+    V = rng.normal(y_v[:, None], 0.8, (18, 3))
+    T = rng.normal(y_t[:, None], 1.2, (24, 2))
+    V_c, T_c = rng.normal(y_c[:, None], 0.8, (4, 3)), rng.normal(y_c[:, None, None], 1.2, (4, 3, 2))
+    touch = np.full((18 + 24 + 4, 3, 2), np.nan)
+    touch[18:42, 0], touch[42:] = T, T_c
+    vision = np.full((46, 3), np.nan)
+    vision[:18], vision[42:] = V, V_c
+    X = MultimodalArrays({"vision": vision, "touch": touch})
+    return X, np.r_[y_v, y_t, y_c], (V, y_v, T, y_t, V_c, T_c)
+
+
+def test_multimodal_rows_equal_the_unpaired_dict_convention():
+    X, y, (V, y_v, T, y_t, V_c, T_c) = _unpaired_rows()
+    train, test = np.arange(42), np.arange(42, 46)
+    pair = [("vision", CorradiVisionClassifier(random_state=0)), ("touch", CorradiTouchClassifier(n_components=None))]
+    rows = PosteriorProductFusion(pair).fit(X[train], y[train])
+    unpaired = PosteriorProductFusion(pair).fit({"vision": V, "touch": T}, {"vision": y_v, "touch": y_t})
+    assert rows.n_train_samples_ == unpaired.n_train_samples_ == {"vision": 18, "touch": 24}
+    np.testing.assert_allclose(rows.predict_proba(X[test]), unpaired.predict_proba({"vision": V_c, "touch": T_c}))
+    assert rows.modalities_used(X[test]).all() and not rows.modalities_used(X[:2]).all()
+
+
+def test_sequence_prefix_is_the_first_touches():
+    X, y, _ = _unpaired_rows()
+    fusion = PosteriorProductFusion([("vision", GaussianNB()), ("touch", CorradiTouchClassifier(n_components=None))])
+    fitted = fusion.fit(X[:42], y[:42])
+    for m in (1, 2, 3):
+        piped = make_pipeline(SequencePrefix(m), fusion).fit(X[:42], y[:42])
+        cut = MultimodalArrays({"vision": X[42:]["vision"], "touch": X[42:]["touch"][:, :m]})
+        np.testing.assert_allclose(piped.predict_proba(X[42:]), fitted.predict_proba(cut))
+    with pytest.raises(ValueError, match="not a 3-D sequence"):
+        SequencePrefix(1, modality="vision").transform(X)
+    with pytest.raises(ValueError, match="positive integer"):
+        SequencePrefix(0).fit(X)
+
+
+def test_object_modality_items_reach_the_estimator_whole():
+    # one ragged set of vectors per case (keypoint descriptors): the estimator summarises each set itself
+    rng = np.random.default_rng(0)
+    y = np.repeat([0, 1], 6)
+    items = np.empty(12, dtype=object)
+    for i, label in enumerate(y):
+        items[i] = rng.normal(3.0 * label, 0.5, (int(rng.integers(2, 6)), 4))
+    items[0] = None  # a case without this modality
+    summarise = FunctionTransformer(lambda sets: np.stack([np.mean(s, axis=0) for s in sets]))
+    X = MultimodalArrays({"vision": items, "touch": rng.normal(y[:, None], 1.0, (12, 2))})
+    fusion = PosteriorProductFusion([("vision", make_pipeline(summarise, GaussianNB())), ("touch", "drop")]).fit(X, y)
+    assert fusion.n_train_samples_ == {"vision": 11}
+    assert fusion.modalities_used(X)[:, 0].tolist() == [False] + [True] * 11
+    np.testing.assert_array_equal(fusion.predict(X)[1:], y[1:])
+    np.testing.assert_allclose(fusion.predict_proba(X)[0], 0.5)  # no photo, no other modality: uniform

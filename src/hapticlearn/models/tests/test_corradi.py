@@ -9,6 +9,7 @@ from scipy.stats import norm
 from sklearn.base import clone
 
 from hapticlearn.models import CorradiTouchClassifier, CorradiVisionClassifier, platt_scaling
+from hapticlearn.models._corradi import touch_sequences
 
 
 def _two_blobs(n=30, d=4, shift=1.5, seed=0):
@@ -58,6 +59,14 @@ def test_sequences_of_different_lengths_and_nan_padding():
     padded[0], padded[1, :1] = a, b
     np.testing.assert_allclose(clf.predict_proba(padded), as_list)
     np.testing.assert_allclose(as_list[1], clf.predict_proba(b)[0])  # 2-D input = one touch per case
+    # MultimodalArrays: the touch modality is read; a missing one is named
+    from hapticlearn import MultimodalArrays
+
+    both = MultimodalArrays({"touch": padded, "vision": np.zeros((2, 5))})
+    np.testing.assert_allclose(clf.predict_proba(both), as_list)
+    assert [len(s) for s in touch_sequences(both)] == [3, 1]
+    with pytest.raises(KeyError, match="no modality 'touch'"):
+        touch_sequences({"vision": np.zeros((2, 5))})
 
 
 def test_many_touches_stay_finite_in_log_space():
@@ -117,6 +126,19 @@ def test_platt_scaling_recovers_the_generating_sigmoid():
 def test_platt_scaling_separable_scores_are_finite():
     A, B = platt_scaling([-3, -2, -1, 1, 2, 3], [0, 0, 0, 1, 1, 1])
     assert np.isfinite(A) and np.isfinite(B) and A < 0
+
+
+def test_platt_scaling_is_scikit_learns_sigmoid():
+    """The kept fast Platt fit gives scikit-learn's sigmoid calibration (see its docstring for why it is kept)."""
+    from sklearn.calibration import _sigmoid_calibration
+
+    rng = np.random.default_rng(0)
+    for n in (20, 60, 300):
+        y = rng.random(n) < 0.2
+        s = rng.normal(np.where(y, 1.0, -1.0), 1.0)
+        mine, theirs = platt_scaling(s, y), _sigmoid_calibration(s, y.astype(int))
+        p_mine, p_theirs = (1 / (1 + np.exp(a * s + b)) for a, b in (mine, theirs))
+        np.testing.assert_allclose(p_mine, p_theirs, atol=1e-6)
 
 
 def test_vision_probabilities_are_calibrated_on_a_synthetic_problem():
