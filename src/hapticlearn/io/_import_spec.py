@@ -156,6 +156,7 @@ class ImportSpec:
     origin: str = field(default="<options>", compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        """Check every field (an error names it) and keep plain, normalised values."""
         where = self.origin
         set_ = object.__setattr__  # the spec is frozen; these are the checked, normalised values
         for name in _NAMES:

@@ -73,6 +73,21 @@ def test_import_csv_skip_writes_the_report(tmp_path):
     assert runner.invoke(app, [*base, "--on-error", "maybe"]).exit_code == 1
 
 
+def test_the_mapping_may_set_on_error_and_the_option_overrides_it(tmp_path):
+    folder = tmp_path / "rec"
+    _recordings(folder, bad=True)
+    mapping = yaml.safe_load((folder / "mapping.yaml").read_text())
+    (folder / "mapping.yaml").write_text(yaml.safe_dump({**mapping, "on_error": "skip"}))
+    base = ["import", "csv", str(folder), "-m", str(folder / "mapping.yaml"), "--out", str(tmp_path / "out.h5")]
+    result = runner.invoke(app, base)
+    assert result.exit_code == 0, result.output
+    assert pd.read_csv(tmp_path / "out.skipped.csv")["trial_id"].tolist() == ["steel_2"]
+    result = runner.invoke(app, [*base, "--on-error", "raise", "--overwrite"])
+    assert result.exit_code == 1 and "not a number: 'oops'" in result.output
+    result = runner.invoke(app, [*base, "--time-unit", "hours", "--overwrite"])
+    assert result.exit_code == 1 and "field 'time_unit'" in " ".join(result.output.split())
+
+
 def test_import_csv_from_options_only(tmp_path):
     folder = tmp_path / "rec"
     _recordings(folder)
