@@ -138,23 +138,15 @@ def _prepare(config: Any, base: str | os.PathLike | None) -> tuple[dict[str, Any
         raise ValueError(f"config: unknown field(s) {sorted(unknown)}; known: {sorted(_KEYS)}")
     out = dict(config)
     resolve = (lambda p: str((Path(base) / p).resolve())) if base is not None else str
-    out["seed"] = out.get("seed", 0)
-    if not isinstance(out["seed"], int) or isinstance(out["seed"], bool):
-        raise ValueError(f"config.seed must be an integer, got {out['seed']!r}")
-    out["n_boot"] = out.get("n_boot", 1000)
-    if not isinstance(out["n_boot"], int) or isinstance(out["n_boot"], bool) or out["n_boot"] < 0:
-        raise ValueError(f"config.n_boot must be an integer >= 0 (0: no CI), got {out['n_boot']!r}")
-    out["plots"] = out.get("plots", True)
-    if not isinstance(out["plots"], bool):
-        raise ValueError(f"config.plots must be true or false, got {out['plots']!r}")
-    python_path = out.get("python_path", ["."] if base is not None else [])
-    if not isinstance(python_path, list) or not all(isinstance(p, str) for p in python_path):
-        raise ValueError(f"config.python_path must be a list of folders, got {python_path!r}")
-    out["python_path"] = [resolve(p) for p in python_path]
-    out["data_home"] = out.get("data_home")
+    is_int = lambda v: isinstance(v, int) and not isinstance(v, bool)  # noqa: E731
+    _setting(out, "seed", 0, is_int, "an integer")
+    _setting(out, "n_boot", 1000, lambda v: is_int(v) and v >= 0, "an integer >= 0 (0: no CI)")
+    _setting(out, "plots", True, lambda v: isinstance(v, bool), "true or false")
+    _setting(out, "python_path", ["."] if base is not None else [],
+             lambda v: isinstance(v, list) and all(isinstance(p, str) for p in v), "a list of folders")
+    _setting(out, "data_home", None, lambda v: v is None or isinstance(v, str), "a folder")
+    out["python_path"] = [resolve(p) for p in out["python_path"]]
     if out["data_home"] is not None:
-        if not isinstance(out["data_home"], str):
-            raise ValueError(f"config.data_home must be a folder, got {out['data_home']!r}")
         out["data_home"] = resolve(out["data_home"])
     task = _task(out, resolve)
     out["protocol"], protocol = _protocol(out.get("protocol"), out["seed"])
@@ -167,12 +159,17 @@ def _prepare(config: Any, base: str | os.PathLike | None) -> tuple[dict[str, Any
             raise ValueError(f"config.pipelines: name {name!r} must be letters, digits, '_' or '-'")
         if name in BASELINES:
             raise ValueError(f"config.pipelines.{name}: {sorted(BASELINES)} are the baselines' names")
-    out["name"] = out.get("name", task.name)
-    if not isinstance(out["name"], str):
-        raise ValueError(f"config.name must be a string, got {out['name']!r}")
+    _setting(out, "name", task.name, lambda v: isinstance(v, str), "a string")
     with _importable(out["python_path"]):
         built = {name: _pipeline(name, steps, out["seed"]) for name, steps in pipes.items()}
     return out, task, protocol, built
+
+
+def _setting(config: dict[str, Any], key: str, default: Any, valid, what: str) -> None:
+    """Fill ``config[key]`` with ``default`` if absent; refuse a value ``valid`` rejects."""
+    config[key] = config.get(key, default)
+    if not valid(config[key]):
+        raise ValueError(f"config.{key} must be {what}, got {config[key]!r}")
 
 
 def _task(config: dict[str, Any], resolve) -> Task:
@@ -196,7 +193,7 @@ def _task(config: dict[str, Any], resolve) -> Task:
         spec["dataset"] = dataset = resolve(dataset)
     if isinstance(target, list) and target and all(isinstance(t, str) for t in target):
         target = tuple(target) if len(target) > 1 else target[0]
-    if not isinstance(target, str):
+    if not isinstance(target, (str, tuple)):
         raise ValueError(f"config.task.target must be a label column or a list of them, got {target!r}")
     spec.setdefault("kind", "multioutput" if isinstance(target, tuple) else "single")
     if spec["kind"] not in KINDS:

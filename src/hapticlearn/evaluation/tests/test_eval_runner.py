@@ -170,3 +170,11 @@ def test_load_config_refuses_missing_or_broken_files(tmp_path):
     (tmp_path / "bad.yaml").write_text("task: [unclosed\n")
     with pytest.raises(ValueError, match="not valid YAML"):
         load_config(tmp_path / "bad.yaml")
+
+
+def test_own_task_defaults(tmp_path):
+    sim = validate_config({**TWO, "task": {"dataset": "demo", "target": ["material", "roughness"]}})["task"]
+    assert (sim["kind"], sim["data"], sim["name"]) == ("multioutput", "simulated", "demo/material+roughness")
+    own = validate_config({**TWO, "task": {"dataset": "data/mine.h5", "target": "material"}}, base=tmp_path)["task"]
+    assert (own["kind"], own["data"], own["name"]) == ("single", "real", "mine/material")
+    assert own["dataset"] == str((tmp_path / "data" / "mine.h5").resolve())
