@@ -15,7 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -157,12 +157,18 @@ class Evaluation:
         *,
         X: Mapping[str, Any] | None = None,
         leaky: Iterable[str] = (),
+        outputs: Mapping[str, Sequence[str]] | None = None,
     ) -> Results:
         """Fit and score every pipeline on every fold; returns :class:`Results` (also saved under ``out``).
 
         ``X`` maps a pipeline name to its own input (precomputed trial-wise features, or ``label -> input`` for
         per-label protocols); others get the task's input. ``leaky`` names pipelines that see test labels by
-        design: their rows say ``leaky=True``, next to the honest ones.
+        design: their rows say ``leaky=True``, next to the honest ones. ``outputs`` maps a pipeline of a
+        multioutput task to the outputs it is trained and scored on (default: all).
+
+        A fitted pipeline with an ``n_copies_`` attribute predicts that many copies of every test trial (test-time
+        augmentation, copy-major: copy 0 of every test trial, then copy 1, ...); each copy is scored against its
+        trial's labels and object.
         """
         if not pipelines:
             raise ValueError("no pipelines to evaluate")
@@ -172,6 +178,11 @@ class Evaluation:
         unknown = (set(X or {}) | set(leaky)) - set(pipelines)
         if unknown:
             raise ValueError(f"X / leaky name pipelines that are not given: {sorted(unknown)}")
+        outputs = dict(outputs or {})
+        if outputs and self.task.kind != "multioutput":
+            raise ValueError(f"outputs: task {self.task.name!r} is {self.task.kind}, not multioutput")
+        if set(outputs) - set(pipelines):
+            raise ValueError(f"outputs name pipelines that are not given: {sorted(set(outputs) - set(pipelines))}")
         out = Path(self.out) if self.out is not None else None
         if out is not None and (out / "results.json").exists() and not self.overwrite:
             raise FileExistsError(f"{out / 'results.json'} exists; pass overwrite=True or choose another out")
@@ -185,6 +196,7 @@ class Evaluation:
         if self.baselines:
             all_pipes = {**{n: make(self.random_state) for n, make in BASELINES.items()}, **all_pipes}
         leaky = set(leaky)
+        columns = {name: self._columns(name, cols, data) for name, cols in outputs.items()}
 
         scopes = [(str(c), j) for j, c in enumerate(data.classes)] if per_label else [("", None)]
         frames, manifest, fold_entries = [], [], []
@@ -201,10 +213,14 @@ class Evaluation:
             manifest.extend(fold_manifest)
             for name, estimator in all_pipes.items():
                 inputs = self._input(name, X, data, scope)
-                digest = _config_hash(self.task.name, estimator, splitter, scoring, self.random_state, scope)
+                cols = columns.get(name)
+                y_pipe = y if cols is None else y[:, cols]
+                digest = _config_hash(self.task.name, estimator, splitter, scoring, self.random_state, scope, cols)
                 desc = f"{self.task.name} {name}" + (f" [{scope}]" if scope else "")
                 for k, (train, test) in enumerate(progress(folds, desc=desc)):
-                    entry = self._fold(name, scope, k, estimator, inputs, y, data, train, test, digest, out)
+                    entry = self._fold(name, scope, k, estimator, inputs, y_pipe, data, train, test, digest, out)
+                    if cols is not None:
+                        entry["outputs"] = [str(data.classes[c]) for c in cols]
                     fold_entries.append(entry)
                     frames.append(self._rows(entry, scoring, kind, data, fold_manifest[k], name in leaky))
         frame = pd.concat(frames, ignore_index=True)
@@ -214,6 +230,7 @@ class Evaluation:
             "scoring": list(scoring),
             "pipelines": {n: repr(p) for n, p in all_pipes.items()},
             "leaky": sorted(leaky),
+            "outputs": {n: list(c) for n, c in outputs.items()},
         }
         record = run_record(config, self.random_state)
         record.update(
@@ -236,6 +253,15 @@ class Evaluation:
         return results
 
     @staticmethod
+    def _columns(name: str, names: Sequence[str], data: TaskData) -> list[int]:
+        """Column positions of the outputs ``names`` of pipeline ``name``."""
+        known = [str(c) for c in data.classes]
+        unknown = [n for n in names if n not in known]
+        if unknown or not names:
+            raise ValueError(f"outputs[{name!r}]: {unknown or 'none'} are not outputs of the task; choose from {known}")
+        return [known.index(n) for n in names]
+
+    @staticmethod
     def _input(name: str, X: Mapping[str, Any] | None, data: TaskData, scope: str):
         if name in BASELINES:
             return np.zeros((len(data.groups), 1))
@@ -254,16 +280,24 @@ class Evaluation:
                     return done
         fitted = _fit(clone(estimator), take(inputs, train), y[train], data.groups[train])
         pred = np.asarray(fitted.predict(take(inputs, test)))
-        if pred.shape != y[test].shape:
-            raise ValueError(f"pipeline {name!r} predicted shape {pred.shape} for targets of shape {y[test].shape}")
+        n_copies = int(getattr(fitted, "n_copies_", 1))  # test-time copies of every trial, copy-major
+        y_true, objects = y[test], data.groups[test]
+        if n_copies > 1:
+            y_true, objects = np.concatenate([y_true] * n_copies), np.concatenate([objects] * n_copies)
+        if pred.shape != y_true.shape:
+            copies = f" ({n_copies} copies of {len(test)} trials)" if n_copies > 1 else ""
+            raise ValueError(
+                f"pipeline {name!r} predicted shape {pred.shape} for targets of shape {y_true.shape}{copies}"
+            )
         entry = {
             "pipeline": name,
             "scope": scope,
             "fold": k,
             "hash": digest,
             "test_trials": data.trial_ids[test].tolist(),
-            "object_ids": data.groups[test].tolist(),
-            "y_true": to_jsonable(y[test]),
+            "object_ids": objects.tolist(),
+            "n_copies": n_copies,
+            "y_true": to_jsonable(y_true),
             "y_pred": to_jsonable(pred),
             "chosen": _chosen(fitted),
         }
@@ -276,7 +310,7 @@ class Evaluation:
         yt, yp = np.asarray(entry["y_true"]), np.asarray(entry["y_pred"])
         if yt.dtype != yp.dtype and yt.dtype.kind in "iub":
             yp = yp.astype(yt.dtype)
-        classes = data.classes if kind != "binary" else np.asarray([0, 1])
+        classes = np.asarray(entry.get("outputs", data.classes)) if kind != "binary" else np.asarray([0, 1])
         groups = np.asarray(entry["object_ids"], dtype=object)
         rows = []
         for metric in scoring:

@@ -118,7 +118,8 @@ class Results:
             return np.nan, np.nan
         scope = label if per_label else ""
         kind = "binary" if per_label else self.record["kind"]
-        classes = np.asarray(self.record["classes"], dtype=object)
+        first = next(e for e in self.folds if e["pipeline"] == pipeline and e["scope"] == scope)
+        classes = np.asarray(first.get("outputs", self.record["classes"]), dtype=object)  # the pipeline's outputs
         yt, yp, groups = self._pooled(pipeline, scope)
         if yt.ndim == 2 and yp.ndim == 2:
             yp = yp.astype(yt.dtype)

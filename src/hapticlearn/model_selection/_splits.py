@@ -88,6 +88,7 @@ __all__ += [
     "PredefinedObjectSplit",
     "RepeatedObjectShuffleSplit",
     "TrainValTestObjectSplit",
+    "WithinObjectKFold",
     "WithinObjectTrialSplit",
     "check_split",
     "split_manifest",
@@ -344,6 +345,37 @@ class WithinObjectTrialSplit(_ObjectSplitter):
             mask = np.zeros(len(groups), dtype=bool)
             mask[test] = True
             yield np.flatnonzero(~mask), np.flatnonzero(mask)
+
+
+class WithinObjectKFold(_ObjectSplitter):
+    """K folds of every object's trials: stratified k-fold with the object as the class (paper 003's 10-fold CV).
+
+    Every trial is tested exactly once, and every object has about ``1 / n_splits`` of its trials in each test
+    fold. **Objects straddle train and test by design**, as in :class:`WithinObjectTrialSplit` (which draws
+    repeated random partitions instead): use it only where the object itself is the class.
+    """
+
+    allows_object_overlap = True
+    protocol = "within-object k-fold over trials (objects straddle train and test by design)"
+
+    def __init__(self, n_splits: int = 10, *, random_state=None):
+        self.n_splits = n_splits
+        self.random_state = random_state
+
+    def get_n_splits(self, X=None, y=None, groups=None) -> int:
+        return self.n_splits
+
+    def _iter(self, X, y, groups):
+        from sklearn.model_selection import StratifiedKFold
+
+        if self.n_splits < 2:
+            raise ValueError(f"n_splits must be at least 2, got {self.n_splits}")
+        objects, counts = np.unique(groups, return_counts=True)
+        if counts.min() < self.n_splits:
+            fewest = objects[counts.argmin()].item()
+            raise ValueError(f"object {fewest!r} has {counts.min()} trials, fewer than n_splits={self.n_splits}")
+        skf = StratifiedKFold(self.n_splits, shuffle=True, random_state=self.random_state)
+        yield from skf.split(np.zeros(len(groups)), groups)
 
 
 class TrainValTestObjectSplit(_ObjectSplitter):
