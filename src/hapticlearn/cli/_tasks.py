@@ -1,0 +1,35 @@
+"""``hapticlearn tasks``: the registered prediction problems that ``Evaluation`` and ``evaluate`` run on."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from ._util import console, print_json
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("tasks")
+    def tasks_cli(
+        data: Annotated[
+            str | None, typer.Option("--data", help="Only 'real' or only 'simulated' tasks.")
+        ] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    ) -> None:
+        """The registered tasks: dataset, target and kind, real or simulated, whether objects can be held out."""
+        from ..evaluation import get_task, list_tasks
+
+        if data not in (None, "real", "simulated"):
+            raise typer.BadParameter(f"--data must be 'real' or 'simulated', got {data!r}")
+        rows = [get_task(name).to_dict() for name in list_tasks(data)]
+        if as_json:
+            print_json(rows)
+            return
+        table = Table("task", "data", "dataset", "target", "kind", "objects held out", "description")
+        for r in rows:
+            target = ", ".join(r["target"]) if isinstance(r["target"], list) else r["target"]
+            held = "yes" if r["objects_held_out"] else "[yellow]no (within object)[/]"
+            table.add_row(r["name"], r["data"], r["dataset"], target, r["kind"], held, r["description"])
+        console.print(table)
