@@ -2,7 +2,8 @@
 
 Each loader simulates the paper's preset with :func:`hapticlearn.sim.simulate` and converts the
 :class:`~hapticlearn.TrialSet` (``to_array``, ``objects``, ``multilabels``, ``object_images``). The returned
-``source`` string names the data, and every report repeats it.
+``source`` string names the data, and every report repeats it. :func:`compare_published` puts an
+:class:`~hapticlearn.evaluation.Evaluation`'s results beside a paper's figures.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 from ..preprocessing import haptic_image_pipeline
 from ..sim import simulate
 
-__all__ = ["load_nico_arrays", "load_mmm_pairs", "load_mmm_arrays", "mmm_tactile"]
+__all__ = ["compare_published", "load_nico_arrays", "load_mmm_pairs", "load_mmm_arrays", "mmm_tactile"]
 
 _SIZES = {"tiny": 0, "default": 1}
 
@@ -26,7 +27,7 @@ def _check_size(size: str) -> None:
 
 
 # ---------------------------------------------------------------------------- NICO (paper 003)
-def _nico_from_trials(trials) -> tuple[np.ndarray, np.ndarray]:
+def _nico_from_trials(trials) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The paper's 8 x 52 input: the 7 recorded channels plus the force norm, each scaled to [-1, 1]."""
     from sklearn.pipeline import make_pipeline
 
@@ -36,19 +37,51 @@ def _nico_from_trials(trials) -> tuple[np.ndarray, np.ndarray]:
     X = scaled.to_array(eps="squeeze", modalities="nico_hand", n_timepoints=52)
     if X.shape[1:] != (8, 52):
         raise ValueError(f"expected 8 x 52 squeezes (7 channels and the force norm), got {X.shape[1:]}")
-    return np.asarray(X, dtype=np.float32), np.asarray(trials.groups)
+    return np.asarray(X, dtype=np.float32), np.asarray(trials.groups), np.asarray(trials.trial_ids)
 
 
 def load_nico_arrays(size: str = "tiny", *, random_state: int = 0) -> dict[str, Any]:
-    """NICO squeezes ``X (n, 8, 52)``, object labels ``y`` (the class *is* the object, as in paper 003).
+    """NICO squeezes ``X (n, 8, 52)``, object labels ``y`` (the class *is* the object, as in paper 003), ``trial_ids``.
 
     Channels: finger position, thumb position, finger current, thumb current, force x, y, z and the force
     norm (:class:`~hapticlearn.preprocessing.ForceNorm`), each scaled to [-1, 1] over the whole corpus
     (:class:`~hapticlearn.preprocessing.SignalMinMaxScaler`) as the paper does (an unsupervised, label-free step).
     """
     _check_size(size)
-    X, y = _nico_from_trials(simulate("nico", size=size, random_state=random_state))
-    return {"X": X, "y": y, "source": f"hapticlearn.sim.simulate('nico', size={size!r}, random_state={random_state})"}
+    X, y, trial_ids = _nico_from_trials(simulate("nico", size=size, random_state=random_state))
+    source = f"hapticlearn.sim.simulate('nico', size={size!r}, random_state={random_state})"
+    return {"X": X, "y": y, "trial_ids": trial_ids, "source": source}
+
+
+# ---------------------------------------------------------------------------- published figures
+def compare_published(
+    results, metric: str, published: dict, *, note: str, scale: float = 1.0, ndigits: int = 3
+) -> dict[str, Any]:
+    """Our mean and std over folds of ``metric`` beside the paper's figure, per pipeline and label, with baselines.
+
+    ``published`` maps a pipeline to ``{label: figure}`` (label ``""``, shown as ``"all"``: the metric over all
+    labels); ours are multiplied by ``scale`` (100 for per-cent tables). The baselines get every label of the
+    published rows. ``note`` says what the two numbers are measured on.
+    """
+    from ..evaluation import BASELINES
+    from ..utils import to_jsonable
+
+    table = results.summary(ci=False)
+    table = table[table["metric"] == metric].set_index(["pipeline", "label"])
+    order = list(dict.fromkeys(results.frame["label"]))  # the task's own label order
+    every = sorted({label for row in published.values() for label in row}, key=order.index)
+    rows = {
+        name: {
+            label or "all": {
+                "ours": round(scale * table.at[(name, label), "mean"], ndigits),
+                "ours_std": round(scale * table.at[(name, label), "std"], ndigits),
+                **({"published": published[name][label]} if name in published else {}),
+            }
+            for label in published.get(name, every)
+        }
+        for name in [*BASELINES, *published]
+    }
+    return to_jsonable({"metric": metric, "scale": scale, "note": note, "pipelines": rows})
 
 
 # ---------------------------------------------------------------------------- visual-tactile (paper 000)

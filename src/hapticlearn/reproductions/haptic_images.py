@@ -1,28 +1,29 @@
 """Gao et al. 2018 (paper 001): recognising multi-modal haptic images with the grouped CNN.
 
-The five multi-modal image layouts (Table V) and the single-modal images (Tables II-IV), each trained with
-the five-head CNN on the object split of 001 (about 10 of 56 objects held out, every category on both
-sides), weighted F1 per head beside the published figures.
-
-The images are built by the library's transformers: :func:`~hapticlearn.preprocessing.subsample_augment`
-(§3.4, five sub-sampled copies of every trial, training and test alike as in the paper's 4,600 / 1,000
-images) and :func:`~hapticlearn.preprocessing.haptic_image_pipeline` (§3.2 normalisation, §3.3 electrode
-PCA, §3.5 trimming, §3.6 images), fitted on the training objects only. As in the paper, the two BioTacs of a
-trial are two instances, and the stone and glass objects are dropped (too few).
+Task: the five heads of 001 §3.1 (hardness, thermal conductivity, roughness, texture, category) of unfelt objects, a
+multioutput target scored with weighted F1 per head. Protocol: 001 §3.7's random object split with every category
+on both sides (about 10 of 56 objects held out; ``n_splits`` repeats it). Pipelines: one per image layout of
+Tables II-V, each the instances of 001 (both BioTacs of a trial, §3.7, at the five sub-sampling offsets of §3.4,
+training and test alike as the paper's 4,600 / 1,000 images, every test image scored), then
+:func:`~hapticlearn.preprocessing.haptic_image_pipeline` (§3.2 normalisation, §3.3 electrode PCA, §3.5 trimming,
+§3.6 images) and the five-head CNN of §4, all fitted on the training objects of each split by the
+:class:`~hapticlearn.evaluation.Evaluation`. The single-modal layouts train and score only the heads their tables
+report. As in the paper, the stone and glass objects are dropped (too few).
 """
 
 from __future__ import annotations
 
-import time
+from typing import Any
 
 import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clone
 
-from ..preprocessing import HapticImage, haptic_image_pipeline, subsample_augment
+from ..model_selection import CategoryCoveringObjectSplit
+from ..preprocessing import HAPTIC_IMAGE_LAYOUTS, haptic_image_pipeline, subsample_augment
 from ..sim import simulate
-from ..utils import progress, run_record, write_json
 from ._registry import check_out_dir, register
 
-#: Tables II-V of paper 001, weighted F1 in per cent
+#: Tables II-V of paper 001 (§5.1, §5.2): weighted F1 in per cent on the real PHAC-2 recordings
 PUBLISHED = {
     "PACs (4x32)": {"roughness": 67.4, "texture": 61.4, "category": 64.2},
     "PDCs (4x32)": {"hardness": 46.9, "category": 51.4},
@@ -72,38 +73,106 @@ def load_trials(size: str = "default", *, random_state: int = 0):
     return trials, Y, categories
 
 
-def make_image_preprocessing():
-    """The learned part of paper 001's processing, shared by the fingers and layouts of one split."""
-    return haptic_image_pipeline()[:-1]
+def _load(data_home=None, *, size: str, random_state: int):
+    from ..evaluation import TaskData
+
+    trials, Y, _ = load_trials(size, random_state=random_state)
+    return TaskData(trials, Y, np.asarray(HEADS, dtype=object), trials.groups, trials.trial_ids, source=trials)
 
 
-def finger_images(prepared, layout: str) -> np.ndarray:
-    """Images of both BioTacs of every trial, BioTac 0's first: ``(2 * n_trials, rows, length)``."""
-    return np.concatenate([HapticImage(layout=layout, finger=f).fit_transform(prepared) for f in FINGERS]).astype(
-        np.float32
+class CategoryCoveringSplit(CategoryCoveringObjectSplit):
+    """001 §3.7's object split of the multioutput task: every category (read from the TrialSet) on both sides."""
+
+    def _iter(self, X, y, groups):
+        yield from super()._iter(X, X.objects.loc[groups, "category"].to_numpy(), groups)
+
+
+def make_task(size: str = "default", *, random_state: int = 0):
+    """The task: the five heads of the simulated PHAC objects (``size`` ``"tiny"`` or ``"default"``)."""
+    from ..evaluation import Task
+
+    return Task(
+        "haptic-images/heads",
+        dataset="sim:phac",
+        target=HEADS,
+        kind="multioutput",
+        data="simulated",
+        loader=_load,
+        load_options={"size": size, "random_state": random_state},
+        protocol=lambda data, seed: CategoryCoveringSplit(test_size=10 / 56, random_state=seed),
+        description="hardness, thermal conductivity, roughness, texture (0-based grades) and category of unfelt "
+        "PHAC objects (paper 001, without stone and glass)",
     )
 
 
-def _split_images(trials, Y, train, test, *, augment: bool):
-    """Augment both sides, fit the preprocessing on the training side, and return ``layout -> {side: (X, Y, g)}``.
+class HapticImageInstances(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
+    """Paper 001's instances of every trial: each BioTac (§3.7) at each sub-sampling offset (§3.4).
 
-    Rows are BioTac 0's images of every (augmented) trial, then BioTac 1's, so ``Y`` and ``g`` are tiled twice.
+    ``fit`` trains ``estimator`` on every instance of the training trials; ``predict`` returns the prediction of
+    every instance of the test trials, copy-major, ``n_copies_`` per trial, which
+    :class:`~hapticlearn.evaluation.Evaluation` scores one by one (the paper's 1,000 test images). An instance is the
+    trial with one BioTac, renamed ``biotac0`` (so one preprocessing serves both), sub-sampled by ``factor`` from one
+    offset; ``augment=False`` keeps offset 0 only. ``estimator`` takes a TrialSet and gets the object ids.
     """
-    offsets = range(5) if augment else [0]
-    groups = np.asarray(trials.groups)
-    sides = {}
-    for side, rows in (("train", train), ("test", test)):
-        X_aug, Y_aug, g_aug, _ = subsample_augment(
-            trials[rows], Y[rows], factor=5, offsets=offsets, groups=groups[rows]
-        )
-        sides[side] = (X_aug, np.tile(Y_aug, (2, 1)), np.tile(g_aug, 2))
-    preprocessing = make_image_preprocessing().fit(sides["train"][0])  # training objects only
-    prepared = {side: preprocessing.transform(X_aug) for side, (X_aug, _, _) in sides.items()}
 
-    def images(layout: str) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        return {side: (finger_images(prepared[side], layout), Yt, gt) for side, (_, Yt, gt) in sides.items()}
+    __metadata_request__fit = {"groups": True}
 
-    return images
+    def __init__(self, estimator, *, factor: int = 5, augment: bool = True, fingers: tuple[str, ...] = FINGERS):
+        self.estimator = estimator
+        self.factor = factor
+        self.augment = augment
+        self.fingers = fingers
+
+    def _instances(self, X):
+        """``X``'s instances, copy-major: every trial at (finger 0, offset 0), then (finger 0, offset 1), ..."""
+        from .._trial import Trial
+        from .._trialset import TrialSet
+
+        offsets = range(self.factor) if self.augment else [0]
+        copies = []
+        for finger in self.fingers:
+            names = {finger: "biotac0", f"{finger}_pac": "biotac0_pac"}
+            for offset in offsets:
+                for t in subsample_augment(X, factor=self.factor, offsets=[offset])[0]:
+                    signals = {ep: {names[m]: s for m, s in ms.items() if m in names} for ep, ms in t.signals.items()}
+                    copies.append(Trial(signals, trial_id=f"{t.trial_id}/{finger}", object_id=t.object_id))
+        self.n_copies_ = len(self.fingers) * len(offsets)
+        return TrialSet(copies, objects=X.objects, multilabels=X.multilabels)
+
+    def fit(self, X, y, groups=None):
+        """Fit ``estimator`` on the instances of ``X``, each with its trial's targets and object id."""
+        import sklearn
+
+        instances = self._instances(X)
+        y_all = np.concatenate([np.asarray(y)] * self.n_copies_)
+        self.estimator_ = clone(self.estimator)
+        if groups is None:
+            self.estimator_.fit(instances, y_all)
+        else:
+            with sklearn.config_context(enable_metadata_routing=True):
+                self.estimator_.fit(instances, y_all, groups=np.concatenate([np.asarray(groups)] * self.n_copies_))
+        return self
+
+    def predict(self, X) -> np.ndarray:
+        """Predictions of every instance of ``X``: ``n_copies_ * len(X)`` rows, copy-major."""
+        return self.estimator_.predict(self._instances(X))
+
+
+def make_pipeline(name: str, *, fast: bool = False, seed: int = 0, augment: bool = True) -> HapticImageInstances:
+    """The pipeline of one layout of Tables II-V: instances, 001's preprocessing and images, the CNN of its heads."""
+    from sklearn.pipeline import Pipeline
+
+    from ..models.torch import HapticImageCNNClassifier
+
+    layout, heads = LAYOUTS[name]
+    cnn = HapticImageCNNClassifier(
+        kernels=(5, 3) if HAPTIC_IMAGE_LAYOUTS[layout][1] >= 16 else (3, 2),  # 8-long images need smaller kernels
+        max_epochs=2 if fast else 60,
+        patience=10,
+        random_state=seed,
+        classes=[list(range(HEAD_CLASSES[h])) for h in heads],
+    )
+    return HapticImageInstances(Pipeline([*haptic_image_pipeline(layout).steps, ("cnn", cnn)]), augment=augment)
 
 
 @register(
@@ -122,113 +191,45 @@ def run(
     augment: bool = True,
     n_splits: int = 1,
 ) -> dict:
-    """Run the reproduction into ``out_dir``; ``fast`` uses the tiny preset and 2 epochs.
+    """Run into ``out_dir`` (``results.json``/``.csv``, ``folds.json``, ``published.json``).
 
-    ``augment`` adds the five sub-sampled copies of every training trial (paper 001 §3.4). ``n_splits``
-    repeats the object split with seeds ``seed, seed + 1, ...`` (the paper: one split); the table gives the
-    mean and standard deviation over splits, since ten test objects make one split's F1 noisy.
+    ``fast`` uses the tiny preset, 30 % test objects and 2 epochs. ``augment`` uses the five sub-sampled copies of
+    every trial (paper 001 §3.4), otherwise offset 0 only. ``n_splits`` repeats the object split (the paper: one);
+    ten test objects make one split's F1 noisy.
     """
-    from sklearn.metrics import f1_score
-
-    from ..model_selection import check_object_disjoint, object_train_test_split, split_manifest
-    from ..models.torch import HapticImageCNNClassifier
+    from ..evaluation import Evaluation
+    from ..utils import write_json
+    from ._neural_data import compare_published
 
     if data is not None:
         raise ValueError("haptic-images runs on the simulated PHAC preset; --data is not supported yet")
     chosen = tuple(LAYOUTS) if layouts is None else tuple(dict.fromkeys(layouts))
     unknown = sorted(set(chosen) - set(LAYOUTS))
     if unknown:
-        raise ValueError(f"unknown layout(s) {unknown}; choose from {list(LAYOUTS)}")
+        raise ValueError(f"layouts: unknown layout(s) {unknown}; choose from {list(LAYOUTS)}")
     if n_splits < 1:
         raise ValueError(f"n_splits must be at least 1, got {n_splits}")
     out_dir = check_out_dir(out_dir)  # refused before the training, not after it
-    start = time.perf_counter()
-    size = "tiny" if fast else "default"
-    trials, Y, categories = load_trials(size, random_state=seed)
-    groups = np.asarray(trials.groups)
-    splits = [
-        object_train_test_split(
-            groups, test_size=0.3 if fast else 10 / 56, stratify=Y[:, HEADS.index("category")], random_state=seed + r
-        )
-        for r in range(n_splits)
-    ]
-    per_split: dict[str, list[dict]] = {name: [] for name in chosen}
-    models: dict[str, dict] = {}
-    for r, (train, test) in enumerate(splits):
-        check_object_disjoint(groups[train], groups[test])
-        images = _split_images(trials, Y, train, test, augment=augment)
-        for name in progress(list(chosen), desc=f"haptic-image layouts, split {r + 1}/{n_splits}"):
-            layout, heads = LAYOUTS[name]
-            data = images(layout)
-            (X_train, Y_train, g_train), (X_test, Y_test, _) = data["train"], data["test"]
-            cols = [HEADS.index(h) for h in heads]
-            est = HapticImageCNNClassifier(
-                kernels=(5, 3) if X_train.shape[2] >= 16 else (3, 2),  # the 8-long images need smaller kernels
-                max_epochs=2 if fast else 60,
-                patience=10,
-                random_state=seed + r,
-                classes=[list(range(HEAD_CLASSES[h])) for h in heads],
-            )
-            est.fit(X_train, Y_train[:, cols], groups=g_train)
-            pred = est.predict(X_test).reshape(len(X_test), -1)
-            f1 = {
-                h: 100 * f1_score(Y_test[:, c], pred[:, j], average="weighted", zero_division=0)
-                for j, (h, c) in enumerate(zip(heads, cols))
-            }
-            per_split[name].append(
-                {
-                    "weighted_f1": f1,
-                    "n_epochs": est.n_epochs_,
-                    "n_train_images": len(X_train),
-                    "n_test_images": len(X_test),
-                }
-            )
-            models[name] = {"image_shape": list(X_train.shape[1:]), "n_parameters": est.n_parameters_}
-    table = {}
-    for name in chosen:
-        heads = LAYOUTS[name][1]
-        scores = [row["weighted_f1"] for row in per_split[name]]
-        f1 = {h: round(float(np.mean([s[h] for s in scores])), 1) for h in heads}
-        table[name] = {
-            **models[name],
-            "weighted_f1": f1,
-            "weighted_f1_std": {h: round(float(np.std([s[h] for s in scores])), 1) for h in heads},
-            "average": round(float(np.mean(list(f1.values()))), 1),
-            "published_f1": PUBLISHED[name],
-            "per_split": [
-                {**row, "weighted_f1": {h: round(v, 1) for h, v in row["weighted_f1"].items()}}
-                for row in per_split[name]
-            ],
-        }
-    summary = {name: {"ours": row["weighted_f1"], "published": row["published_f1"]} for name, row in table.items()}
-    n_test_objects = [len(np.unique(groups[test])) for _, test in splits]
-    results = {
-        **run_record(
-            {
-                "fast": fast,
-                "layouts": list(chosen),
-                "augment": augment,
-                "n_splits": n_splits,
-                "n_trials": int(len(trials)),
-                "max_epochs": 2 if fast else 60,
-            },
-            seed,
-        ),
-        "reproduction": "haptic-images",
-        "data": f"hapticlearn.sim.simulate('phac', size={size!r}, random_state={seed}) without stone and glass",
-        "categories": categories,
-        "split": f"{n_splits} object split(s) of {len(np.unique(groups))} objects, {n_test_objects} held out, every "
-        "category on both sides (paper 001: one split, 46 / 10); both BioTacs of a trial are instances on its side",
-        "augmentation": "five sub-sampled copies of every trial, training and test, each test image scored (as the "
-        "paper's 1,000 test images)"
-        if augment
-        else "none (every trial sub-sampled once, at offset 0)",
-        "preprocessing": "haptic_image_pipeline (normalisation, electrode PCA, trimming) fitted on the training "
-        "objects only",
-        "split_manifest": split_manifest(None, groups=groups, folds=splits),
-        "results": table,
-        "summary": summary,
-        "wall_time_s": time.perf_counter() - start,
+    task = make_task("tiny" if fast else "default", random_state=seed)
+    protocol = CategoryCoveringSplit(test_size=0.3 if fast else 10 / 56, n_repeats=n_splits, random_state=seed)
+    pipelines = {name: make_pipeline(name, fast=fast, seed=seed, augment=augment) for name in chosen}
+    outputs: dict[str, Any] = {name: LAYOUTS[name][1] for name in chosen if LAYOUTS[name][1] != HEADS}
+    results = Evaluation(task, protocol, out=out_dir, random_state=seed).run(pipelines, outputs=outputs)
+    comparison = compare_published(
+        results,
+        "f1_weighted",
+        {name: PUBLISHED[name] for name in chosen},
+        scale=100,
+        ndigits=1,
+        note="weighted F1 (%) per head; ours: simulated PHAC trials; published: the real PHAC-2 recordings of "
+        "paper 001 (not comparable)",
+    )
+    comparison["options"] = {
+        "fast": fast,
+        "seed": seed,
+        "layouts": list(chosen),
+        "augment": augment,
+        "n_splits": n_splits,
     }
-    write_json(out_dir / "results.json", results, overwrite=False)
-    return results
+    write_json(out_dir / "published.json", comparison, overwrite=False)
+    return {**results.to_json(), "published": comparison}
