@@ -45,6 +45,15 @@ def _exact_match(y_true, y_pred, classes, groups) -> float:
     return float(np.mean(same if same.ndim == 1 else same.all(axis=1)))
 
 
+def _exact_match_per_head(y_true, y_pred, classes, groups) -> dict[str, float]:
+    """Exact match within each head: labels named ``head__label`` form a block scored on its own (paper 000).
+
+    A label without ``__`` is a head of its own (its exact match is its accuracy).
+    """
+    heads = np.asarray([str(c).split("__", 1)[0] for c in classes])
+    return {h: _exact_match(y_true[:, heads == h], y_pred[:, heads == h], classes, groups) for h in np.unique(heads)}
+
+
 def _one_d(fn) -> Scorer:
     return lambda y_true, y_pred, classes, groups: float(fn(y_true, y_pred))
 
@@ -66,6 +75,7 @@ SCORERS: dict[str, dict[str, Scorer]] = {
         "f1": _per_column(_f1_positive),
         "f1_by_object": _f1_by_object,
         "exact_match": _exact_match,
+        "exact_match_per_head": _exact_match_per_head,
         "hamming": lambda t, p, c, g: float(np.mean(t != p)),
     },
     "multioutput": {
