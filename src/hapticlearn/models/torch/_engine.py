@@ -1,13 +1,20 @@
-"""The training engine: torch modules behind a scikit-learn face, trained by skorch.
+"""The training engine: one skorch net, :class:`TorchClassifier`, for every network of hapticlearn.
 
-Every estimator of :mod:`hapticlearn.models.torch` derives from :class:`BaseTorchClassifier`. It is a
-plain scikit-learn estimator (explicit keyword parameters, learned state in ``name_`` attributes), so
-``clone``, ``Pipeline``, ``cross_validate`` and ``GridSearchCV`` work unchanged. ``fit`` builds a skorch
-``NeuralNet`` around the architecture's ``nn.Module`` and lets skorch run the loop, the callbacks, early
-stopping and checkpointing. Composition (rather than subclassing skorch as braindecode does) is used for
-two reasons: skorch forwards every ``fit`` keyword to ``module.forward``, so ``groups`` could not reach the
-validation split, and the target encoding (several softmax heads, multi-hot blocks) must be learned from
-``y`` before the module exists.
+``TorchClassifier(module=TactileCNN, module__channels=(64, 64, 32), max_epochs=100, ...)`` is a skorch
+``NeuralNet`` (the braindecode style): the network class is ``module``, its parameters are ``module__*``, and
+the training parameters below are declared once, here. The named estimators (:class:`TactileCNNClassifier`,
+...) are thin presets that only fix ``module`` and defaults (:class:`TorchPreset`).
+
+``fit(X, y, groups=None)`` learns what the network is built from before skorch initialises it: the output heads
+(read off ``y``), the input shape, the object-disjoint validation split (from ``groups``) and the input
+scaling (from the training part of that split). Then skorch runs the loop, the callbacks, early stopping and
+checkpointing. ``groups`` stop at ``fit``: skorch 1.4 forwards every ``fit`` keyword to ``module.forward``
+as well as to ``train_split`` (with and without scikit-learn's metadata routing; measured, see
+``tests/test_torch_engine.py``), so the net consumes them itself and hands skorch the split datasets
+(:meth:`TorchClassifier.get_split_datasets`).
+
+Every network is built as ``module(input_shape, n_outputs, **module__params)``: ``input_shape`` is the shape of
+one case (a dict of shapes for dict inputs), ``n_outputs`` the size of every head.
 
 Targets
 -------
@@ -17,30 +24,40 @@ Targets
 * ``y`` a 0/1 indicator matrix: one multi-hot head trained with binary cross-entropy on the logits,
   predicted by thresholding the logits at 0.
 
-Every module returns the logits of all heads concatenated, one tensor ``(n_cases, sum(n_outputs))``,
+Every network returns the logits of all heads concatenated, one tensor ``(n_cases, sum(n_outputs))``,
 which keeps export to ONNX a single output.
 """
 
 from __future__ import annotations
 
-import copy
 import logging
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
-from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.base import ClassifierMixin
 from sklearn.model_selection import StratifiedShuffleSplit
 from sklearn.utils.multiclass import type_of_target
 from sklearn.utils.validation import check_is_fitted
+from skorch import NeuralNet
+from skorch.callbacks import Checkpoint, EarlyStopping, LRScheduler
 from torch import nn
 
 from ...model_selection import object_train_test_split
-from ...utils import logger
 
-__all__ = ["BaseTorchClassifier", "HeadSpec", "InvLR", "count_parameters", "resolve_device", "seed_everything"]
+__all__ = [
+    "HeadSpec",
+    "InvLR",
+    "MultiHeadLoss",
+    "TorchClassifier",
+    "TorchPreset",
+    "count_parameters",
+    "resolve_device",
+    "seed_everything",
+]
 
 _OPTIMIZERS = {
     "adam": torch.optim.Adam,
@@ -68,6 +85,11 @@ def seed_everything(seed: int | None) -> None:
 def count_parameters(module: nn.Module, *, trainable_only: bool = True) -> int:
     """Number of (trainable) parameters of ``module``."""
     return int(sum(p.numel() for p in module.parameters() if p.requires_grad or not trainable_only))
+
+
+def conv_out(length: int, kernel: int, stride: int = 1, padding: int = 0) -> int:
+    """Output length of a convolution or pooling along one axis."""
+    return math.floor((length + 2 * padding - kernel) / stride) + 1
 
 
 class InvLR:
@@ -98,11 +120,11 @@ class HeadSpec:
         return {"name": self.name, "kind": self.kind, "n_outputs": self.n_outputs, "classes": list(self.classes)}
 
 
-class _MultiHeadLoss(nn.Module):
+class MultiHeadLoss(nn.Module):
     """Sum of the heads' losses: cross-entropy for softmax heads, BCE-with-logits for multi-hot heads.
 
     The encoded target has one column per softmax head (the class index) followed by the multi-hot
-    columns, in head order; see :meth:`BaseTorchClassifier._encode_y`.
+    columns, in head order; see :meth:`TorchClassifier._encode_y`.
     """
 
     def __init__(self, kinds: list[str], sizes: list[int]):
@@ -127,21 +149,6 @@ class _MultiHeadLoss(nn.Module):
         return total
 
 
-def _make_skorch_net(**kwargs):
-    """A skorch ``NeuralNet`` whose loss adds the module's own penalty (soft parameter sharing)."""
-    from skorch import NeuralNet
-
-    class _HapticNet(NeuralNet):
-        def get_loss(self, y_pred, y_true, X=None, training=False):
-            loss = super().get_loss(y_pred, y_true, X=X, training=training)
-            penalty = getattr(self.module_, "penalty", None)
-            if training and callable(penalty):
-                loss = loss + penalty()
-            return loss
-
-    return _HapticNet(**kwargs)
-
-
 class _StandardizeInput(nn.Module):
     """Per-channel standardisation learned on the training cases, kept inside the module (and the ONNX graph).
 
@@ -159,21 +166,19 @@ class _StandardizeInput(nn.Module):
         return self.core(scaled) if image is None else self.core(scaled, image)
 
 
-class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
-    """Shared fit/predict logic of the torch classifiers (not used directly).
+class TorchClassifier(ClassifierMixin, NeuralNet):
+    """A torch network as a scikit-learn classifier: ``module`` is the network class, ``module__*`` its parameters.
 
-    Subclasses define ``__init__`` with their architecture's parameters followed by the training
-    parameters below (an explicit keyword signature, which ``get_params`` reads) ending in
-    ``self._store_params(locals())``, and implement :meth:`_build_module`.
-
-    Training parameters
-    -------------------
-    max_epochs : int
-        Upper bound on training epochs.
-    batch_size : int
-        Mini-batch size.
-    optimizer : {"adam", "sgd", "adadelta"}
-        Optimiser; ``lr`` is its learning rate, ``momentum`` applies to SGD.
+    Parameters
+    ----------
+    module : type of torch.nn.Module
+        Built in ``fit`` as ``module(input_shape, n_outputs, **module__params)`` (see the module docstring).
+    criterion : type of torch.nn.Module
+        Built with the heads' ``kinds`` and ``sizes``; the default sums cross-entropy and BCE-with-logits.
+    optimizer : {"adam", "sgd", "adadelta"} or type of torch.optim.Optimizer
+        Optimiser; ``lr`` is its learning rate, ``momentum`` applies to SGD, ``optimizer__*`` to any.
+    max_epochs, batch_size : int
+        Upper bound on training epochs; mini-batch size.
     lr_policy : {None, "inv"}
         ``"inv"`` applies Caffe's inv schedule (:class:`InvLR`) per iteration with ``lr_gamma``, ``lr_power``.
     weight_decay : float
@@ -185,59 +190,188 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         Fraction of the training *objects* (``groups`` passed to ``fit``) held out for early stopping;
         without groups the cases are split stratified by the first target. 0 disables the split.
     scale_input : bool
-        Standardise every input channel with the training mean and standard deviation.
+        Standardise every input channel with the training mean and standard deviation (inside the module).
     classes : list, list of lists or None
         Fix the class list of each softmax head (a label outside it is refused); ``None`` infers them.
     device : str
-        ``"auto"`` picks CUDA when available.
+        ``"auto"`` picks CUDA when available (resolved when the net is initialised, as skorch does on load).
     checkpoint_dir : str or None
         Folder where skorch checkpoints the best parameters during training.
     random_state : int or None
         Seed of initialisation, batch order and the validation split.
     verbose : int
         0 silent, 1 skorch's epoch table.
+    callbacks : list of (name, skorch.callbacks.Callback) or None
+        Extra skorch callbacks, after the ones the parameters above switch on.
+    **kwargs
+        ``module__*``, ``optimizer__*``, ``iterator_train__*`` ... as in skorch.
+
+    Attributes
+    ----------
+    module_, optimizer_, history_ : the skorch net's
+    heads_ : list of HeadSpec
+    classes_ : ndarray, or one per head
+    input_shape_, raw_input_shape_ : shape of one case as the network sees it / as passed to ``fit``
+    validation_split_ : (train indices, validation indices) into ``fit``'s cases, or None
+    n_epochs_, n_parameters_ : int
     """
 
-    #: number of array dimensions of one input case; 2 → (C, T) series, 3 → (C, H, W) images
-    #: ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
+    # ``groups`` (object ids) reach ``fit`` through scikit-learn's metadata routing.
     __metadata_request__fit = {"groups": True}
 
-    _case_ndim: int = 2
-    _training_param_names = (
-        "max_epochs",
-        "batch_size",
-        "optimizer",
-        "lr",
-        "momentum",
-        "lr_policy",
-        "lr_gamma",
-        "lr_power",
-        "weight_decay",
-        "patience",
-        "validation_fraction",
-        "scale_input",
-        "classes",
-        "device",
-        "checkpoint_dir",
-        "random_state",
-        "verbose",
-    )
+    #: number of array dimensions of one case (2: (C, T) series, 3: (C, H, W) images); None accepts any
+    _case_ndim: int | None = None
 
-    def _store_params(self, params: dict[str, Any]) -> None:
-        """Store every ``__init__`` argument in ``params`` (its ``locals()``) untouched, under its own name."""
-        for name in self._get_param_names():
-            setattr(self, name, params[name])
+    def __init__(
+        self,
+        module,
+        *,
+        criterion=MultiHeadLoss,
+        optimizer="adam",
+        lr=1e-3,
+        max_epochs=100,
+        batch_size=64,
+        momentum=0.0,
+        lr_policy=None,
+        lr_gamma=1e-4,
+        lr_power=0.75,
+        weight_decay=0.0,
+        patience=10,
+        validation_fraction=0.2,
+        scale_input=True,
+        classes=None,
+        device="auto",
+        checkpoint_dir=None,
+        random_state=None,
+        verbose=0,
+        callbacks=None,
+        iterator_train__shuffle=True,
+        **kwargs,
+    ):
+        self.momentum = momentum
+        self.lr_policy = lr_policy
+        self.lr_gamma = lr_gamma
+        self.lr_power = lr_power
+        self.weight_decay = weight_decay
+        self.patience = patience
+        self.validation_fraction = validation_fraction
+        self.scale_input = scale_input
+        self.classes = classes
+        self.checkpoint_dir = checkpoint_dir
+        self.random_state = random_state
+        if kwargs.pop("train_split", None) is not None:
+            raise ValueError("train_split is not used: the validation split is validation_fraction of the groups")
+        super().__init__(
+            module,
+            criterion,
+            optimizer=optimizer,
+            lr=lr,
+            max_epochs=max_epochs,
+            batch_size=batch_size,
+            train_split=None,  # the split is learned in fit from groups (get_split_datasets)
+            callbacks=callbacks,
+            verbose=verbose,
+            device=device,
+            iterator_train__shuffle=iterator_train__shuffle,
+            **kwargs,
+        )
 
-    # ------------------------------------------------------------------ to override
-    def _build_module(self, input_shape: tuple[int, ...], n_outputs: tuple[int, ...]) -> nn.Module:
-        raise NotImplementedError
+    # ------------------------------------------------------------------ skorch components
+    def initialize(self):
+        self.device = resolve_device(self.device)
+        return super().initialize()
 
+    def get_default_callbacks(self):
+        callbacks = list(super().get_default_callbacks())
+        if self.lr_policy == "inv":
+            callbacks.append(
+                (
+                    "lr_inv",
+                    LRScheduler(
+                        policy=torch.optim.lr_scheduler.LambdaLR,
+                        lr_lambda=InvLR(self.lr_gamma, self.lr_power),
+                        step_every="batch",
+                    ),
+                )
+            )
+        elif self.lr_policy is not None:
+            raise ValueError(f"lr_policy must be None or 'inv', got {self.lr_policy!r}")
+        has_valid = getattr(self, "validation_split_", None) is not None
+        if has_valid and self.patience is not None:
+            callbacks.append(
+                ("early_stopping", EarlyStopping(monitor="valid_loss", patience=self.patience, load_best=True))
+            )
+        if self.checkpoint_dir is not None:
+            callbacks.append(
+                (
+                    "checkpoint",
+                    Checkpoint(
+                        monitor="valid_loss_best" if has_valid else "train_loss_best",
+                        dirname=str(self.checkpoint_dir),
+                        f_optimizer=None,
+                        f_criterion=None,
+                        f_history="history.json",
+                    ),
+                )
+            )
+        return callbacks
+
+    def _build_module(self, **overrides) -> nn.Module:
+        """The bare network for the fitted shapes and heads; ``overrides`` replace ``module__*`` values."""
+        if not isinstance(self.module, type) or not issubclass(self.module, nn.Module):
+            raise TypeError(f"module must be a torch.nn.Module class, got {self.module!r}")
+        kwargs = {**self.get_params_for("module"), **overrides}
+        return self.module(self.input_shape_, self.n_outputs_, **kwargs)
+
+    def initialize_module(self):
+        core = self._build_module()
+        self.n_parameters_ = count_parameters(core)
+        self.module_ = _StandardizeInput(core, self.input_mean_, self.input_std_) if self.scale_input else core
+        return self
+
+    def initialize_criterion(self):
+        kwargs = self.get_params_for("criterion")
+        self.criterion_ = self.criterion([h.kind for h in self.heads_], list(self.n_outputs_), **kwargs)
+        return self
+
+    def initialize_optimizer(self, triggered_directly=None):
+        optimizer = self.optimizer
+        if isinstance(optimizer, str):
+            if optimizer not in _OPTIMIZERS:
+                raise ValueError(f"optimizer must be one of {sorted(_OPTIMIZERS)}, got {optimizer!r}")
+            optimizer = _OPTIMIZERS[optimizer]
+        args, kwargs = self.get_params_for_optimizer("optimizer", self.get_all_learnable_params())
+        if self.weight_decay:
+            kwargs.setdefault("weight_decay", self.weight_decay)
+        if optimizer is torch.optim.SGD and self.momentum:
+            kwargs.setdefault("momentum", self.momentum)
+        self.optimizer_ = optimizer(*args, **kwargs)
+        return self
+
+    def get_loss(self, y_pred, y_true, X=None, training=False):
+        """The criterion plus, in training, the network's own ``penalty()`` (soft parameter sharing)."""
+        loss = super().get_loss(y_pred, y_true, X=X, training=training)
+        penalty = getattr(self.module_, "penalty", None)
+        if training and callable(penalty):
+            loss = loss + penalty()
+        return loss
+
+    def get_split_datasets(self, X, y=None, **fit_params):
+        """Training and validation datasets from ``validation_split_`` (drawn in ``fit`` from ``groups``)."""
+        if self.validation_split_ is None:
+            return self._training_dataset(X, y), None
+        train, valid = self.validation_split_
+        return (
+            self._training_dataset(self._index(X, train), y[train]),
+            self.get_dataset(self._model_view(self._index(X, valid)), y[valid]),
+        )
+
+    # ------------------------------------------------------------------ hooks of the presets
     def _make_heads(self, y: np.ndarray) -> list[HeadSpec]:
         """Infer the output heads from ``y`` (see the module docstring)."""
         classes = self.classes
         if y.ndim == 1:
-            labels = [list(classes)] if classes is not None else [None]
-            return [self._multiclass_head("y", y, labels[0])]
+            return [_multiclass_head("y", y, None if classes is None else list(classes))]
         if type_of_target(y) == "multilabel-indicator" and classes is None:
             return [HeadSpec("labels", "multilabel", y.shape[1], list(range(y.shape[1])))]
         if classes is not None and (
@@ -245,76 +379,8 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         ):
             raise ValueError(f"classes must be one list per target column ({y.shape[1]}), got {classes!r}")
         return [
-            self._multiclass_head(f"y{j}", y[:, j], None if classes is None else list(classes[j]))
-            for j in range(y.shape[1])
+            _multiclass_head(f"y{j}", y[:, j], None if classes is None else list(classes[j])) for j in range(y.shape[1])
         ]
-
-    @staticmethod
-    def _multiclass_head(name: str, column: np.ndarray, classes: list | None) -> HeadSpec:
-        if classes is None:
-            classes = np.unique(column).tolist()
-        else:
-            unknown = sorted(set(np.unique(column).tolist()) - set(classes), key=str)
-            if unknown:
-                raise ValueError(f"target {name!r} has unknown class(es) {unknown[:10]}; allowed: {classes}")
-        if len(classes) < 2:
-            raise ValueError(f"target {name!r} needs at least 2 classes, got {classes}")
-        return HeadSpec(name, "multiclass", len(classes), list(classes))
-
-    # ------------------------------------------------------------------ input checks
-    def _check_X(self, X, *, reset: bool) -> np.ndarray:
-        X = np.asarray(X)
-        if X.dtype == object or not np.issubdtype(X.dtype, np.number):
-            raise ValueError(f"{type(self).__name__} expects a numeric array, got dtype {X.dtype}")
-        want = self._case_ndim + 1
-        if X.ndim != want:
-            layout = "(n_cases, n_channels, n_timepoints)" if want == 3 else "(n_cases, n_channels, height, width)"
-            raise ValueError(f"{type(self).__name__} expects X of shape {layout}, got an array of shape {X.shape}")
-        bad = ~np.isfinite(X).reshape(len(X), -1).all(axis=1)
-        if bad.any():
-            raise ValueError(
-                f"X has NaN or infinite values in {int(bad.sum())} case(s), "
-                f"first at index {int(np.flatnonzero(bad)[0])}"
-            )
-        if reset:
-            if len(X) < 2:
-                raise ValueError(f"need at least 2 cases to fit, got {len(X)}")
-        else:
-            fitted = tuple(getattr(self, "raw_input_shape_", self.input_shape_))
-            if tuple(X.shape[1:]) != fitted:
-                raise ValueError(
-                    f"X has case shape {tuple(X.shape[1:])}, but {type(self).__name__} was fitted on {fitted}"
-                )
-        return X.astype(np.float32, copy=False)
-
-    # array helpers; the multitask estimator overrides them for {"tactile", "image"} dict inputs
-    @staticmethod
-    def _n_cases(X) -> int:
-        return len(X)
-
-    @staticmethod
-    def _index(X, idx):
-        return X[idx]
-
-    @staticmethod
-    def _tactile(X):
-        return X
-
-    @staticmethod
-    def _case_shape(X):
-        return tuple(int(s) for s in X.shape[1:])
-
-    # hooks for estimators that transform their input (the visual augmentation): identity here
-    def _start_fit(self, X) -> None:
-        """Called once in ``fit`` before anything is learned."""
-
-    def _model_view(self, X):
-        """The deterministic input the module sees for raw cases ``X`` (validation, statistics, predict)."""
-        return X
-
-    def _training_data(self, X, y_enc):
-        """What skorch trains on: arrays here, a randomly augmenting dataset for images."""
-        return X, y_enc
 
     def _encode_y(self, y: np.ndarray) -> np.ndarray:
         cols = []
@@ -336,21 +402,59 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
                 j += head.n_outputs
         return np.hstack(cols)
 
-    def _check_y(self, y) -> np.ndarray:
-        y = np.asarray(y)
-        if y.ndim not in (1, 2):
-            raise ValueError(f"y must be 1-D (one label per case) or 2-D, got shape {y.shape}")
-        if y.dtype.kind == "f" and not np.isfinite(y).all():
-            raise ValueError("y has NaN or infinite values")
-        return y
+    def _check_X(self, X, *, reset: bool):
+        """Float32 arrays (a dict of them for a mapping input such as MultimodalArrays), checked by name."""
+        if isinstance(X, Mapping):
+            X = {str(k): _check_array(v, f"X[{k!r}]") for k, v in X.items()}
+            lengths = {len(v) for v in X.values()}
+            if len(lengths) > 1:
+                raise ValueError(f"the inputs have different numbers of cases: { {k: len(v) for k, v in X.items()} }")
+        else:
+            X = _check_array(X, "X")
+            want = self._case_ndim
+            if want is not None and X.ndim != want + 1:
+                layout = "(n_cases, n_channels, n_timepoints)" if want == 2 else "(n_cases, n_channels, height, width)"
+                raise ValueError(f"{type(self).__name__} expects X of shape {layout}, got an array of shape {X.shape}")
+        if reset and self._n_cases(X) < 2:
+            raise ValueError(f"need at least 2 cases to fit, got {self._n_cases(X)}")
+        if not reset and self._case_shape(X) != self.raw_input_shape_:
+            raise ValueError(
+                f"X has case shape {self._case_shape(X)}, "
+                f"but {type(self).__name__} was fitted on {self.raw_input_shape_}"
+            )
+        return X
+
+    @staticmethod
+    def _n_cases(X) -> int:
+        return len(next(iter(X.values()))) if isinstance(X, dict) else len(X)
+
+    @staticmethod
+    def _index(X, idx):
+        return {k: v[idx] for k, v in X.items()} if isinstance(X, dict) else X[idx]
+
+    @staticmethod
+    def _case_shape(X):
+        if isinstance(X, dict):
+            return {k: tuple(int(s) for s in v.shape[1:]) for k, v in X.items()}
+        return tuple(int(s) for s in X.shape[1:])
+
+    @staticmethod
+    def _scaled(X):
+        """The input that ``scale_input`` standardises: the array, or the ``"tactile"`` entry of a dict."""
+        return X["tactile"] if isinstance(X, dict) else X
+
+    def _start_fit(self, X) -> None:
+        """Called once in ``fit`` before anything else is learned from ``X``."""
+
+    def _model_view(self, X):
+        """The deterministic input the module sees for checked cases ``X`` (validation, statistics, predict)."""
+        return X
+
+    def _training_dataset(self, X, y_enc):
+        """What skorch trains on: the module's view of the training cases; a randomly augmenting dataset for images."""
+        return self.get_dataset(self._model_view(X), y_enc)
 
     # ------------------------------------------------------------------ fit
-    def _input_stats(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        axes = (0,) + tuple(range(2, X.ndim))
-        mean = X.mean(axis=axes, keepdims=True)[0]
-        std = X.std(axis=axes, keepdims=True)[0]
-        return mean.astype(np.float32), np.where(std > 1e-8, std, 1.0).astype(np.float32)
-
     def _validation_indices(self, y_enc: np.ndarray, groups) -> tuple[np.ndarray, np.ndarray] | None:
         frac = self.validation_fraction
         if not frac:
@@ -363,71 +467,19 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
             if len(np.unique(groups)) < 2:
                 raise ValueError("need at least 2 objects in groups to hold some out for validation")
             return object_train_test_split(groups, test_size=frac, random_state=self.random_state)
-        strat = y_enc[:, 0] if self.heads_[0].kind == "multiclass" else None
+        strat = y_enc[:, 0] if self.heads_[0].kind == "multiclass" else np.zeros(n)
         try:
             splitter = StratifiedShuffleSplit(n_splits=1, test_size=frac, random_state=self.random_state)
-            return next(splitter.split(np.zeros(n), strat if strat is not None else np.zeros(n)))
+            return next(splitter.split(np.zeros(n), strat))
         except ValueError:
-            rng = np.random.default_rng(self.random_state)
-            perm = rng.permutation(n)
+            perm = np.random.default_rng(self.random_state).permutation(n)
             n_val = max(1, int(round(frac * n)))
             return np.sort(perm[n_val:]), np.sort(perm[:n_val])
 
-    def _make_optimizer_kwargs(self) -> dict[str, Any]:
-        if self.optimizer not in _OPTIMIZERS:
-            raise ValueError(f"optimizer must be one of {sorted(_OPTIMIZERS)}, got {self.optimizer!r}")
-        kwargs: dict[str, Any] = {"optimizer": _OPTIMIZERS[self.optimizer], "lr": self.lr}
-        if self.weight_decay:
-            kwargs["optimizer__weight_decay"] = self.weight_decay
-        if self.optimizer == "sgd" and self.momentum:
-            kwargs["optimizer__momentum"] = self.momentum
-        return kwargs
-
-    def _callbacks(self, has_valid: bool) -> list:
-        from skorch.callbacks import Checkpoint, EarlyStopping, LRScheduler
-
-        callbacks: list = []
-        if self.lr_policy == "inv":
-            callbacks.append(
-                (
-                    "lr_inv",
-                    LRScheduler(
-                        policy=torch.optim.lr_scheduler.LambdaLR,
-                        lr_lambda=InvLR(self.lr_gamma, self.lr_power),
-                        step_every="batch",
-                    ),
-                )
-            )
-        elif self.lr_policy is not None:
-            raise ValueError(f"lr_policy must be None or 'inv', got {self.lr_policy!r}")
-        if has_valid and self.patience is not None:
-            callbacks.append(
-                ("early_stopping", EarlyStopping(monitor="valid_loss", patience=self.patience, load_best=True))
-            )
-        callbacks.extend(getattr(self, "_extra_callbacks", []))  # set by tune(), not a parameter
-        if self.checkpoint_dir is not None:
-            monitor = "valid_loss_best" if has_valid else "train_loss_best"
-            callbacks.append(
-                (
-                    "checkpoint",
-                    Checkpoint(
-                        monitor=monitor,
-                        dirname=str(self.checkpoint_dir),
-                        f_optimizer=None,
-                        f_criterion=None,
-                        f_history="history.json",
-                    ),
-                )
-            )
-        return callbacks
-
     def fit(self, X, y, groups=None):
         """Train on ``X`` (cases first) and ``y``; ``groups`` (object ids) keep the validation split object-disjoint."""
-        from skorch.dataset import Dataset
-        from skorch.helper import predefined_split
-
         X = self._check_X(X, reset=True)
-        y = self._check_y(y)
+        y = _check_y(y)
         n_cases = self._n_cases(X)
         if len(y) != n_cases:
             raise ValueError(f"X has {n_cases} cases but y has {len(y)}")
@@ -438,75 +490,36 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         self._start_fit(X)
         self.input_shape_ = self._case_shape(self._model_view(self._index(X, np.arange(1))))
         self.n_outputs_ = tuple(h.n_outputs for h in self.heads_)
-        self.device_ = resolve_device(self.device)
-
-        split = self._validation_indices(y_enc, groups)
-        train_idx = np.arange(n_cases) if split is None else split[0]
+        self.validation_split_ = self._validation_indices(y_enc, groups)
         if self.scale_input:
-            self.input_mean_, self.input_std_ = self._input_stats(
-                self._tactile(self._model_view(self._index(X, train_idx)))
-            )
+            train = np.arange(n_cases) if self.validation_split_ is None else self.validation_split_[0]
+            self.input_mean_, self.input_std_ = _input_stats(self._scaled(self._model_view(self._index(X, train))))
         seed_everything(self.random_state)
-        core = self._build_module(self.input_shape_, self.n_outputs_)
-        module = _StandardizeInput(core, self.input_mean_, self.input_std_) if self.scale_input else core
-
-        kwargs = self._make_optimizer_kwargs()
-        if split is None:
-            kwargs["train_split"] = None
-        else:
-            kwargs["train_split"] = predefined_split(
-                Dataset(self._model_view(self._index(X, split[1])), y_enc[split[1]])
-            )
-        self.net_ = _make_skorch_net(
-            module=module,
-            criterion=_MultiHeadLoss([h.kind for h in self.heads_], list(self.n_outputs_)),
-            max_epochs=self.max_epochs,
-            batch_size=self.batch_size,
-            iterator_train__shuffle=True,
-            callbacks=self._callbacks(split is not None),
-            device=self.device_,
-            verbose=self.verbose,
-            **kwargs,
-        )
-        logger.debug(
-            "%s: %d parameters, input %s, heads %s",
-            type(self).__name__,
-            count_parameters(module),
-            self.input_shape_,
-            [h.to_dict() for h in self.heads_],
-        )
-        self.net_.fit(*self._training_data(self._index(X, train_idx), y_enc[train_idx]))
-        self.module_ = self.net_.module_
-        self.history_ = [{k: v for k, v in row.items() if k != "batches"} for row in self.net_.history]
+        super().fit(X, y_enc)
         self.n_epochs_ = len(self.history_)
-        self.n_parameters_ = count_parameters(core)
         self.classes_ = _classes_of(self.heads_)
         return self
+
+    def partial_fit(self, X, y=None, classes=None, **fit_params):
+        """Not supported: the heads, the split and the input scaling are learned by ``fit`` (``warm_start`` too)."""
+        if fit_params.pop("_routing_method", None) != "fit":  # skorch's fit calls partial_fit with this marker
+            raise NotImplementedError(f"{type(self).__name__} learns in fit only; partial_fit is not supported")
+        return super().partial_fit(X, y, _routing_method="fit", **fit_params)
 
     # ------------------------------------------------------------------ predict
     def decision_function(self, X) -> np.ndarray:
         """Logits of all heads, concatenated: ``(n_cases, sum(n_outputs_))``."""
-        check_is_fitted(self, "module_")
+        check_is_fitted(self, "heads_")
         X = self._check_X(X, reset=False)
-        return self._forward(self._model_view(X))
+        return self.forward(self._model_view(X), training=False).float().numpy()
 
-    def _forward(self, X) -> np.ndarray:
-        self.module_.eval()
-        out = []
-        n_cases = self._n_cases(X)
-        with torch.no_grad():
-            for start in range(0, n_cases, 1024):
-                batch = self._index(X, np.arange(start, min(start + 1024, n_cases)))
-                if isinstance(batch, dict):
-                    tensors = {k: torch.as_tensor(v, device=self.device_) for k, v in batch.items()}
-                    out.append(self.module_(**tensors).float().cpu().numpy())
-                else:
-                    out.append(self.module_(torch.as_tensor(batch, device=self.device_)).float().cpu().numpy())
-        return np.concatenate(out) if out else np.zeros((0, sum(self.n_outputs_)), dtype=np.float32)
+    def _head_slices(self) -> list[slice]:
+        """Columns of every head in the concatenated logits."""
+        edges = np.cumsum((0,) + self.n_outputs_)
+        return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
 
     def _split_logits(self, logits: np.ndarray) -> list[np.ndarray]:
-        edges = np.cumsum((0,) + self.n_outputs_)
-        return [logits[:, a:b] for a, b in zip(edges[:-1], edges[1:])]
+        return [logits[:, s] for s in self._head_slices()]
 
     def predict_proba(self, X):
         """Class probabilities: an array for one softmax head, a list of arrays for several; sigmoid for multi-hot."""
@@ -520,9 +533,7 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         parts = []
         for head, logits in zip(self.heads_, self._split_logits(all_logits)):
             if head.kind == "multiclass":
-                z = logits - logits.max(axis=1, keepdims=True)
-                p = np.exp(z)
-                parts.append(p / p.sum(axis=1, keepdims=True))
+                parts.append(_softmax(logits))
             else:
                 parts.append(1.0 / (1.0 + np.exp(-logits)))
         return parts[0] if len(parts) == 1 else parts
@@ -550,16 +561,16 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
 
     # ------------------------------------------------------------------ misc
     def count_parameters(self) -> int:
-        """Trainable parameters of the fitted architecture (input scaling buffers excluded)."""
-        check_is_fitted(self, "module_")
+        """Trainable parameters of the fitted network (input scaling buffers excluded)."""
+        check_is_fitted(self, "heads_")
         return self.n_parameters_
 
     def get_config(self) -> dict[str, Any]:
-        """Everything needed to rebuild the fitted module, as JSON-able data (see :mod:`._export`)."""
-        check_is_fitted(self, "module_")
+        """Everything needed to rebuild the fitted module, as plain data (see :mod:`._export`)."""
+        check_is_fitted(self, "heads_")
         return {
             "estimator": type(self).__name__,
-            "params": copy.deepcopy(self.get_params(deep=False)),
+            "params": _plain_params(self),
             "raw_input_shape": _shape_as_lists(self.raw_input_shape_),
             "input_shape": _shape_as_lists(self.input_shape_),
             "heads": [h.to_dict() for h in self.heads_],
@@ -575,6 +586,101 @@ class BaseTorchClassifier(ClassifierMixin, BaseEstimator):
         tags.target_tags.single_output = True
         tags.target_tags.multi_output = True
         return tags
+
+
+class TorchPreset(TorchClassifier):
+    """A :class:`TorchClassifier` with its network (``network``) and training defaults (``defaults``) fixed.
+
+    The network's parameters may be given by their short names (``channels=`` for ``module__channels=``), in
+    the constructor and in ``set_params``, so that ``TactileCNNClassifier(channels=(8, 8, 8))`` reads as before.
+    """
+
+    network: type[nn.Module]
+    defaults: dict[str, Any] = {}
+    #: short names of ``module__*`` parameters
+    module_params: tuple[str, ...] = ()
+
+    def __init__(self, module=None, **kwargs):
+        super().__init__(self.network if module is None else module, **{**self.defaults, **self._long_names(kwargs)})
+
+    def set_params(self, **params):
+        return super().set_params(**self._long_names(params))
+
+    @classmethod
+    def _long_names(cls, params: dict[str, Any]) -> dict[str, Any]:
+        out = {}
+        for key, value in params.items():
+            name = f"module__{key}" if key in cls.module_params else key
+            if name in out:
+                raise ValueError(f"{cls.__name__}: {key!r} and {name!r} name the same parameter; give one")
+            out[name] = value
+        return out
+
+
+def _multiclass_head(name: str, column: np.ndarray, classes: list | None) -> HeadSpec:
+    if classes is None:
+        classes = np.unique(column).tolist()
+    else:
+        unknown = sorted(set(np.unique(column).tolist()) - set(classes), key=str)
+        if unknown:
+            raise ValueError(f"target {name!r} has unknown class(es) {unknown[:10]}; allowed: {classes}")
+    if len(classes) < 2:
+        raise ValueError(f"target {name!r} needs at least 2 classes, got {classes}")
+    return HeadSpec(name, "multiclass", len(classes), list(classes))
+
+
+def _check_array(X, name: str) -> np.ndarray:
+    X = np.asarray(X)
+    if X.dtype == object or not np.issubdtype(X.dtype, np.number):
+        raise ValueError(f"{name} must be a numeric array, got dtype {X.dtype}")
+    if X.ndim < 2:
+        raise ValueError(f"{name} must have one row per case and at least one feature axis, got shape {X.shape}")
+    bad = ~np.isfinite(X).reshape(len(X), -1).all(axis=1)
+    if bad.any():
+        raise ValueError(
+            f"{name} has NaN or infinite values in {int(bad.sum())} case(s), "
+            f"first at index {int(np.flatnonzero(bad)[0])}"
+        )
+    return X.astype(np.float32, copy=False)
+
+
+def _check_y(y) -> np.ndarray:
+    y = np.asarray(y)
+    if y.ndim not in (1, 2):
+        raise ValueError(f"y must be 1-D (one label per case) or 2-D, got shape {y.shape}")
+    if y.dtype.kind == "f" and not np.isfinite(y).all():
+        raise ValueError("y has NaN or infinite values")
+    return y
+
+
+def _input_stats(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard deviation of every channel (axis 1) over cases and the remaining axes."""
+    axes = (0,) + tuple(range(2, X.ndim))
+    mean = X.mean(axis=axes, keepdims=True)[0]
+    std = X.std(axis=axes, keepdims=True)[0]
+    return mean.astype(np.float32), np.where(std > 1e-8, std, 1.0).astype(np.float32)
+
+
+def _softmax(logits: np.ndarray) -> np.ndarray:
+    p = np.exp(logits - logits.max(axis=1, keepdims=True))
+    return p / p.sum(axis=1, keepdims=True)
+
+
+def _plain_params(est: TorchClassifier) -> dict[str, Any]:
+    """The parameters that differ from the class's defaults, without the network and skorch's bookkeeping."""
+    fresh = type(est)(module=est.module).get_params(deep=False)
+    return {
+        k: v
+        for k, v in est.get_params(deep=False).items()
+        if k != "module" and not k.startswith("_") and (k not in fresh or not _same(fresh[k], v))
+    }
+
+
+def _same(a, b) -> bool:
+    try:
+        return bool(a == b) if not isinstance(a, np.ndarray) else np.array_equal(a, b)
+    except (TypeError, ValueError):
+        return a is b
 
 
 def _classes_of(heads: list[HeadSpec]):
@@ -605,11 +711,6 @@ def _tidy(labels: np.ndarray) -> np.ndarray:
     except (TypeError, ValueError):
         pass
     return labels
-
-
-def conv_out(length: int, kernel: int, stride: int = 1, padding: int = 0) -> int:
-    """Output length of a convolution or pooling along one axis."""
-    return math.floor((length + 2 * padding - kernel) / stride) + 1
 
 
 logging.getLogger("skorch").setLevel(logging.WARNING)

@@ -2,9 +2,9 @@
 
 A saved model is a folder:
 
-* ``config.json``: the estimator's class name (looked up in :data:`ESTIMATORS`, never imported from the
-  file), its parameters, input shape, heads with their class names, preprocessing, parameter count and the
-  versions it was made with;
+* ``config.json``: the estimator's class name and its network's (looked up in :data:`ESTIMATORS` and
+  :data:`NETWORKS`, never imported from the file), the parameters that differ from the defaults, input shape,
+  heads with their class names, preprocessing, parameter count and the versions it was made with;
 * ``weights.pt``: the module's ``state_dict``, tensors only, read back with ``torch.load(weights_only=True)``.
 
 :func:`export_onnx` writes an ONNX graph of the same module (input scaling included) whose metadata
@@ -14,6 +14,7 @@ estimator does.
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import tempfile
@@ -26,19 +27,32 @@ import torch
 
 from ...utils import to_jsonable, write_json
 from ...utils._sysinfo import sys_info
-from ._engine import BaseTorchClassifier, HeadSpec, _classes_of, _StandardizeInput, resolve_device
-from ._haptic_image_cnn import HapticImageCNNClassifier
+from ._engine import HeadSpec, TorchClassifier, _classes_of, resolve_device
+from ._haptic_image_cnn import HapticImageCNN
 from ._multitask import MultitaskClassifier
-from ._nico import NicoCNNClassifier, NicoLSTMClassifier, NicoMLPClassifier
-from ._tactile_cnn import TactileCNNClassifier
+from ._multitask_net import MultitaskNet
+from ._nico_cnn import NicoCNN
+from ._nico_lstm import NicoLSTM
+from ._nico_mlp import NicoMLP
+from ._presets import (
+    HapticImageCNNClassifier,
+    NicoCNNClassifier,
+    NicoLSTMClassifier,
+    NicoMLPClassifier,
+    TactileCNNClassifier,
+)
+from ._tactile_cnn import TactileCNN
 from ._visual import VisualClassifier
+from ._visual_net import VisualNet
 
-__all__ = ["ESTIMATORS", "save_model", "load_model", "export_onnx", "OnnxModel", "FORMAT_VERSION"]
+__all__ = ["ESTIMATORS", "NETWORKS", "save_model", "load_model", "export_onnx", "OnnxModel", "FORMAT_VERSION"]
 
-FORMAT_VERSION = 1
-ESTIMATORS: dict[str, type[BaseTorchClassifier]] = {
+FORMAT_VERSION = 2
+#: the estimators a saved model may name
+ESTIMATORS: dict[str, type[TorchClassifier]] = {
     cls.__name__: cls
     for cls in (
+        TorchClassifier,
         TactileCNNClassifier,
         HapticImageCNNClassifier,
         NicoCNNClassifier,
@@ -47,6 +61,10 @@ ESTIMATORS: dict[str, type[BaseTorchClassifier]] = {
         VisualClassifier,
         MultitaskClassifier,
     )
+}
+#: the networks a saved model may name as its ``module``
+NETWORKS: dict[str, type[torch.nn.Module]] = {
+    cls.__name__: cls for cls in (TactileCNN, HapticImageCNN, NicoCNN, NicoLSTM, NicoMLP, VisualNet, MultitaskNet)
 }
 
 
@@ -91,8 +109,12 @@ def _decode_params(value):
     return value
 
 
-def _full_config(estimator: BaseTorchClassifier) -> dict[str, Any]:
+def _full_config(estimator: TorchClassifier) -> dict[str, Any]:
     config = estimator.get_config()
+    network = estimator.module.__name__
+    if NETWORKS.get(network) is not estimator.module:
+        raise TypeError(f"cannot save a model of network {network}; known networks: {sorted(NETWORKS)}")
+    config["module"] = network
     config["params"] = _encode_params(config["params"])
     config["format"] = "hapticlearn-torch-model"
     config["format_version"] = FORMAT_VERSION
@@ -100,7 +122,7 @@ def _full_config(estimator: BaseTorchClassifier) -> dict[str, Any]:
     return to_jsonable(config)
 
 
-def save_model(estimator: BaseTorchClassifier, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
+def save_model(estimator: TorchClassifier, path: str | os.PathLike, *, overwrite: bool = False) -> Path:
     """Write the fitted ``estimator`` to the folder ``path`` (``config.json`` + ``weights.pt``)."""
     path = Path(path)
     if type(estimator).__name__ not in ESTIMATORS:
@@ -128,16 +150,18 @@ def _tuplify(shape):
     return tuple(int(s) for s in shape)
 
 
-def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> BaseTorchClassifier:
+def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> TorchClassifier:
     """An estimator with the fitted attributes of ``config`` but no weights yet."""
     if config.get("format") != "hapticlearn-torch-model":
         raise ValueError("not a hapticlearn torch model (config.json lacks format 'hapticlearn-torch-model')")
     if int(config.get("format_version", 0)) > FORMAT_VERSION:
         raise ValueError(f"model format version {config['format_version']} is newer than this hapticlearn reads")
-    name = config["estimator"]
+    name, network = config["estimator"], config["module"]
     if name not in ESTIMATORS:
         raise ValueError(f"unknown estimator {name!r} in config; known: {sorted(ESTIMATORS)}")
-    est = ESTIMATORS[name](**_decode_params(config["params"]))
+    if network not in NETWORKS:
+        raise ValueError(f"unknown network {network!r} in config; known: {sorted(NETWORKS)}")
+    est = ESTIMATORS[name](module=NETWORKS[network], **_decode_params(config["params"]))
     est.heads_ = [HeadSpec(**h) for h in config["heads"]]
     est.input_shape_ = _tuplify(config["input_shape"])
     est.raw_input_shape_ = _tuplify(config.get("raw_input_shape", config["input_shape"]))
@@ -147,37 +171,44 @@ def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> BaseTorchClassi
     est.y_ndim_ = config["y_ndim"]
     est.n_parameters_ = config["n_parameters"]
     est.n_epochs_ = config["n_epochs"]
-    est.history_ = []
-    est.device_ = resolve_device(device)
+    est.device = resolve_device(device)
     if "tasks" in config:
         est.tasks_ = [tuple(t) for t in config["tasks"]]
     est.classes_ = _classes_of(est.heads_)
     return est
 
 
-def load_model(path: str | os.PathLike, *, device: str = "cpu") -> BaseTorchClassifier:
+def load_model(path: str | os.PathLike, *, device: str = "cpu") -> TorchClassifier:
     """Read a model written by :func:`save_model`; weights are loaded with ``weights_only=True``."""
     path = Path(path)
     config = json.loads((path / "config.json").read_text())
     est = _skeleton(config, device=device)
     state = torch.load(path / "weights.pt", map_location="cpu", weights_only=True)
-    pretrained = getattr(est, "pretrained", None)
-    if pretrained:
-        est.pretrained = False  # the saved weights replace the ImageNet ones; no need to read them
-    core = est._build_module(est.input_shape_, est.n_outputs_)
-    if pretrained:
-        est.pretrained = pretrained
-    if config["preprocessing"]["scale_input"]:
-        module = _StandardizeInput(core, state["mean"].numpy(), state["std"].numpy())
+    if est.scale_input:
         est.input_mean_, est.input_std_ = state["mean"].numpy(), state["std"].numpy()
-    else:
-        module = core
-    module.load_state_dict(state, strict=True)
-    est.module_ = module.to(est.device_).eval()
+    _initialize_without_imagenet(est)
+    est.module_.load_state_dict(state, strict=True)
+    est.module_.eval()
     return est
 
 
-def _dummy_inputs(est: BaseTorchClassifier) -> tuple[tuple, list[str]]:
+def _initialize_without_imagenet(est: TorchClassifier) -> None:
+    """Initialise the net; the saved weights replace any ImageNet ones, so those are not read."""
+    if "pretrained" not in inspect.signature(est.module).parameters:
+        est.initialize()
+        return
+    given = est.get_params(deep=False).get("module__pretrained")
+    est.module__pretrained = False  # read by skorch's get_params_for("module")
+    try:
+        est.initialize()
+    finally:
+        if given is None:
+            del est.module__pretrained
+        else:
+            est.module__pretrained = given
+
+
+def _dummy_inputs(est: TorchClassifier) -> tuple[tuple, list[str]]:
     shape = est.input_shape_
     if isinstance(shape, dict):
         names = [k for k in ("tactile", "image") if k in shape]
@@ -186,7 +217,7 @@ def _dummy_inputs(est: BaseTorchClassifier) -> tuple[tuple, list[str]]:
 
 
 def export_onnx(
-    estimator: BaseTorchClassifier, path: str | os.PathLike, *, overwrite: bool = False, opset_version: int = 18
+    estimator: TorchClassifier, path: str | os.PathLike, *, overwrite: bool = False, opset_version: int = 18
 ) -> Path:
     """Write the fitted ``estimator``'s module as ONNX (dynamic batch size) with its config in the metadata."""
     import onnx

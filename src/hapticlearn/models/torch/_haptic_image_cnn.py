@@ -23,9 +23,9 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from ._engine import BaseTorchClassifier, conv_out
+from ._engine import conv_out
 
-__all__ = ["HapticImageCNN", "HapticImageCNNClassifier", "HAPTIC_IMAGE_HEADS"]
+__all__ = ["HapticImageCNN", "HAPTIC_IMAGE_HEADS"]
 
 #: head names and sizes of paper 001, in the order of the target columns
 HAPTIC_IMAGE_HEADS = (("hardness", 6), ("thermal_conductivity", 6), ("roughness", 4), ("texture", 3), ("category", 6))
@@ -83,73 +83,3 @@ class HapticImageCNN(nn.Module):
             haptic_all = torch.cat(outs, dim=1)
             outs.append(self.category(self.haptic_all_dropout(haptic_all)))
         return torch.cat(outs, dim=1)
-
-
-class HapticImageCNNClassifier(BaseTorchClassifier):
-    """The haptic-image CNN of paper 001 as an estimator.
-
-    ``y`` has one column per head in the order hardness, thermal conductivity, roughness, texture,
-    category (:data:`HAPTIC_IMAGE_HEADS`); a single column trains one head. Fix the head sizes of the paper
-    with ``classes=[[0, ..., 5], ...]`` when the training data may lack a class.
-
-    Parameters
-    ----------
-    filters, kernels, pool, n_hidden, dropout, category_from_heads
-        Architecture, see :class:`HapticImageCNN`.
-    max_epochs, batch_size, optimizer, lr, ...
-        Training (see :class:`~hapticlearn.models.torch._engine.BaseTorchClassifier`).
-    """
-
-    def __init__(
-        self,
-        *,
-        filters=(4, 2),
-        kernels=(5, 3),
-        pool=2,
-        n_hidden=64,
-        dropout=0.5,
-        category_from_heads=True,
-        max_epochs=100,
-        batch_size=64,
-        optimizer="adam",
-        lr=1e-3,
-        momentum=0.9,
-        lr_policy=None,
-        lr_gamma=1e-4,
-        lr_power=0.75,
-        weight_decay=0.0,
-        patience=10,
-        validation_fraction=0.2,
-        scale_input=True,
-        classes=None,
-        device="auto",
-        checkpoint_dir=None,
-        random_state=None,
-        verbose=0,
-    ):
-        self._store_params(locals())
-
-    @staticmethod
-    def paper_schedule() -> dict:
-        """The training settings of paper 001: SGD, momentum 0.9, inv policy, batch 1000 (600 iterations)."""
-        return {
-            "optimizer": "sgd",
-            "lr": 0.01,
-            "momentum": 0.9,
-            "lr_policy": "inv",
-            "lr_gamma": 1e-4,
-            "lr_power": 0.75,
-            "batch_size": 1000,
-        }
-
-    def _build_module(self, input_shape, n_outputs):
-        return HapticImageCNN(
-            input_shape,
-            n_outputs,
-            filters=tuple(self.filters),
-            kernels=tuple(self.kernels),
-            pool=self.pool,
-            n_hidden=self.n_hidden,
-            dropout=self.dropout,
-            category_from_heads=self.category_from_heads,
-        )

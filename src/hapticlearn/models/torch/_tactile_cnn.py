@@ -15,9 +15,9 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from ._engine import BaseTorchClassifier, conv_out
+from ._engine import conv_out
 
-__all__ = ["TactileCNN", "TactileCNNClassifier"]
+__all__ = ["TactileCNN"]
 
 
 class TactileCNN(nn.Module):
@@ -62,62 +62,3 @@ class TactileCNN(nn.Module):
             return d_t
         d_t = self.dropout(d_t)
         return torch.cat([head(d_t) for head in self.heads], dim=1)
-
-
-class TactileCNNClassifier(BaseTorchClassifier):
-    """The tactile 1D CNN of paper 000 with a linear softmax (or multi-hot) head, as an estimator.
-
-    Parameters
-    ----------
-    channels, kernels, strides, dropout
-        Architecture, see :class:`TactileCNN`.
-    max_epochs, batch_size, optimizer, lr, ...
-        Training, see :class:`~hapticlearn.models.torch._engine.BaseTorchClassifier`; the defaults are the
-        paper's Adam with learning rate 2e-5 and batch size 4 (250 epochs in the paper; 100 here, with
-        early stopping).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> X = np.random.default_rng(0).normal(size=(8, 32, 150)).astype("float32")
-    >>> clf = TactileCNNClassifier(max_epochs=1, validation_fraction=0, random_state=0).fit(X, [0, 1] * 4)
-    >>> clf.predict(X).shape
-    (8,)
-    """
-
-    def __init__(
-        self,
-        *,
-        channels=(64, 64, 32),
-        kernels=(8, 8, 4),
-        strides=(2, 2, 2),
-        dropout=0.0,
-        max_epochs=100,
-        batch_size=4,
-        optimizer="adam",
-        lr=2e-5,
-        momentum=0.0,
-        lr_policy=None,
-        lr_gamma=1e-4,
-        lr_power=0.75,
-        weight_decay=0.0,
-        patience=10,
-        validation_fraction=0.2,
-        scale_input=True,
-        classes=None,
-        device="auto",
-        checkpoint_dir=None,
-        random_state=None,
-        verbose=0,
-    ):
-        self._store_params(locals())
-
-    def _build_module(self, input_shape, n_outputs):
-        return TactileCNN(
-            input_shape,
-            n_outputs,
-            channels=tuple(self.channels),
-            kernels=tuple(self.kernels),
-            strides=tuple(self.strides),
-            dropout=self.dropout,
-        )

@@ -106,7 +106,7 @@ def tune(
 
     Parameters
     ----------
-    estimator : BaseTorchClassifier
+    estimator : TorchClassifier
         Template; every trial fits a clone with the drawn parameters. Its ``validation_fraction`` (> 0)
         sets the inner split and ``patience`` its early stopping.
     groups : array-like, optional
@@ -143,8 +143,8 @@ def tune(
 
     def objective(trial):
         params = suggest_params(trial, space)
-        est = clone(estimator).set_params(**params)
-        est._extra_callbacks = [("optuna_pruning", _PruningCallback(trial))]
+        callbacks = [*(estimator.callbacks or []), ("optuna_pruning", _PruningCallback(trial))]
+        est = clone(estimator).set_params(**params, callbacks=callbacks)
         est.fit(X, y, groups=groups)
         losses = [row["valid_loss"] for row in est.history_ if "valid_loss" in row]
         best = float(np.min(losses)) if losses else math.inf

@@ -123,7 +123,7 @@ def test_visual_branches():
 
 
 def test_multitask_parameter_counts_by_hand():
-    kw = {"tactile_kwargs": {"channels": (4, 4, 4), "kernels": (3, 3, 3), "strides": (1, 1, 1)}, "n_hidden": 8}
+    kw = {"tactile_channels": (4, 4, 4), "tactile_kernels": (3, 3, 3), "tactile_strides": (1, 1, 1), "n_hidden": 8}
     extractor = _conv(2, 4, 3) + 2 * _conv(4, 4, 3)  # 10 -> 8 -> 6 -> 4, d_f = 16
     fc = _linear(16, 8) + 2 * 8  # + batch norm
     outs = _linear(8, 3) + _linear(8, 2)
@@ -137,8 +137,11 @@ def test_multitask_parameter_counts_by_hand():
     assert counts["cross_stitch"] == counts["soft"] + 2 * 2  # the 2 x 2 cross-stitch matrix
     assert counts["separate"] == 2 * extractor + 2 * fc + outs
     for m in counts:
-        net = MultitaskNet((2, 10), (3, 2), method=m, image_shape=(3, 16, 16), **kw).eval()
+        net = MultitaskNet({"tactile": (2, 10), "image": (3, 16, 16)}, (3, 2), method=m, **kw).eval()
         assert net(torch.zeros(2, 2, 10), torch.zeros(2, 3, 16, 16)).shape == (2, 5)
+
+
+TINY_TACTILE = {"tactile_channels": (2, 2, 2), "tactile_kernels": (3, 3, 3), "tactile_strides": (1, 1, 1)}
 
 
 def test_soft_sharing_penalty_is_l2_between_towers():
@@ -147,7 +150,7 @@ def test_soft_sharing_penalty_is_l2_between_towers():
         (3, 2),
         method="soft",
         soft_penalty=0.5,
-        tactile_kwargs={"channels": (2, 2, 2), "kernels": (3, 3, 3), "strides": (1, 1, 1)},
+        **TINY_TACTILE,
     )
     w0, w1 = net.towers[0][0].weight, net.towers[1][0].weight
     torch.testing.assert_close(net.penalty(), 0.5 * (w0 - w1).pow(2).sum())
@@ -155,7 +158,7 @@ def test_soft_sharing_penalty_is_l2_between_towers():
         (2, 10),
         (3, 2),
         method="hard",
-        tactile_kwargs={"channels": (2, 2, 2), "kernels": (3, 3, 3), "strides": (1, 1, 1)},
+        **TINY_TACTILE,
     )
     assert float(hard.penalty()) == 0.0
 
@@ -212,7 +215,7 @@ def test_same_seed_same_weights_and_round_trips(name, tmp_path):
     loaded = load_model(tmp_path / "model")
     np.testing.assert_array_equal(loaded.decision_function(X), a.decision_function(X))
     np.testing.assert_array_equal(loaded.predict(X), a.predict(X))
-    assert loaded.get_params() == a.get_params()
+    assert loaded.get_params(deep=False) == a.get_params(deep=False)
     with pytest.raises(FileExistsError):
         save_model(a, tmp_path / "model")
     # ONNX within 1e-5, decoded the same way

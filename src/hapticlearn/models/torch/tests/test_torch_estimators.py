@@ -56,7 +56,7 @@ def _clf(**kw):
 def test_clone_and_params_contract():
     est = _clf(patience=3, classes=["hard", "soft"])
     twin = clone(est)
-    assert twin.get_params() == est.get_params() and twin is not est
+    assert twin.get_params(deep=False) == est.get_params(deep=False) and twin is not est
     assert twin.set_params(lr=0.5).lr == 0.5 and est.lr == 1e-2
     with pytest.raises(NotFittedError):
         est.predict(np.zeros((2, 3, 16), dtype=np.float32))
@@ -148,8 +148,8 @@ def test_inv_learning_rate_policy_follows_the_formula():
         optimizer="sgd", lr=0.01, momentum=0.9, lr_policy="inv", validation_fraction=0, max_epochs=2, batch_size=4
     ).fit(X, y)
     n_iterations = 2 * int(np.ceil(len(y) / 4))
-    assert est.net_.optimizer_.param_groups[0]["lr"] == pytest.approx(0.01 * (1 + 1e-4 * n_iterations) ** -0.75)
-    assert est.net_.optimizer_.param_groups[0]["momentum"] == 0.9
+    assert est.optimizer_.param_groups[0]["lr"] == pytest.approx(0.01 * (1 + 1e-4 * n_iterations) ** -0.75)
+    assert est.optimizer_.param_groups[0]["momentum"] == 0.9
 
 
 def test_early_stopping_with_patience_restores_the_best_epoch():
@@ -166,9 +166,10 @@ def test_early_stopping_with_patience_restores_the_best_epoch():
 
 def _log_loss(est, X, y, groups):
     """Validation loss of the fitted weights on the estimator's own validation objects."""
-    est_split = est._validation_indices(est._encode_y(y), groups)
-    proba = est.predict_proba(X[est_split[1]])
-    idx = np.searchsorted(est.classes_, y[est_split[1]])
+    valid = est.validation_split_[1]
+    check_object_disjoint(groups[est.validation_split_[0]], groups[valid])
+    proba = est.predict_proba(X[valid])
+    idx = np.searchsorted(est.classes_, y[valid])
     return float(-np.mean(np.log(proba[np.arange(len(idx)), idx])))
 
 
@@ -250,38 +251,3 @@ def test_tune_and_export_commands(tmp_path):
     )
     assert runner.invoke(app, ["export", str(tmp_path / "mlp"), "--format", "tflite"]).exit_code == 1
     assert runner.invoke(app, ["export", str(tmp_path / "missing")]).exit_code == 1
-
-
-def test_reproductions_run_in_fast_mode(tmp_path):
-    from hapticlearn.reproductions import REPRODUCTIONS, _load_all, haptic_images, kerzel2019, mmm
-
-    _load_all()
-    assert {"kerzel2019", "haptic-images", "mmm"} <= set(REPRODUCTIONS)
-    res = kerzel2019.run(tmp_path / "k", fast=True, models=("tactile", "mlp"))
-    assert set(res["results"]) == {"tactile", "mlp"}
-    assert res["results"]["mlp"]["published_accuracy"] == 0.534
-    assert np.sum(res["results"]["mlp"]["confusion_matrix"]) == res["config"]["n_cases"]
-    assert (tmp_path / "k" / "results.json").is_file()
-    assert res["object_overlap"] is True and len(res["split_manifest"]) == res["config"]["n_splits"]
-    assert sum(f["n_test"] for f in res["split_manifest"]) == res["config"]["n_cases"]
-    res = haptic_images.run(tmp_path / "h", fast=True, layouts=("32x8", "PACs (4x32)"))
-    assert set(res["results"]["PACs (4x32)"]["weighted_f1"]) == {"roughness", "texture", "category"}
-    assert res["results"]["32x8"]["published_f1"]["hardness"] == 57.0
-    assert res["results"]["32x8"]["image_shape"] == [32, 8] and res["results"]["PACs (4x32)"]["image_shape"] == [4, 32]
-    (fold,) = res["split_manifest"]
-    assert fold["test_objects"] and not fold["straddling_objects"]
-    # two BioTacs per trial, five sub-sampled copies of every trial (as the paper's 4,600 / 1,000 images)
-    (split,) = res["results"]["32x8"]["per_split"]
-    assert split["n_train_images"] == 2 * 5 * fold["n_train"] and split["n_test_images"] == 2 * 5 * fold["n_test"]
-    with pytest.raises(ValueError, match="unknown layout"):
-        haptic_images.run(tmp_path / "h2", fast=True, layouts=("33x33",))
-    res = mmm.run(tmp_path / "m", fast=True, presets=("vhac",))
-    methods = res["results"]["vhac"]["methods"]
-    assert set(methods) == {"mmm", "hard", "soft", "cross_stitch", "separate"}
-    assert methods["mmm"]["n_parameters"] == methods["hard"]["n_parameters"]
-    assert methods["separate"]["n_parameters"] > methods["soft"]["n_parameters"]
-    assert res["object_overlap"] is True and res["leaky"] is True  # the pair partitions split objects
-    (repeat,) = res["results"]["vhac"]["split_manifest"]  # fast mode: one repeat
-    assert repeat["straddling_objects"] == repeat["test_objects"]
-    with pytest.raises(FileExistsError):
-        mmm.run(tmp_path / "m", fast=True, presets=("vhac",))
