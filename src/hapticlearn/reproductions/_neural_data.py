@@ -102,7 +102,12 @@ def _touch_index(groups) -> np.ndarray:
 
 def _photo_names(views) -> list[str]:
     """An object's photo names in natural order (``view2`` before ``view10``)."""
-    return sorted(views, key=lambda name: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)])
+
+    def natural(name: str) -> list:
+        parts = re.split(r"(\d+)", name)
+        return [int(t) if t.isdigit() else t for t in parts]
+
+    return sorted(views, key=natural)
 
 
 def _pairs(trials):

@@ -16,7 +16,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, MetaEstimatorMixin, clone
+from sklearn.base import BaseEstimator, MetaEstimatorMixin, clone
+from sklearn.utils.validation import check_is_fitted
 
 from ..model_selection import CategoryCoveringObjectSplit
 from ..preprocessing import HAPTIC_IMAGE_LAYOUTS, haptic_image_pipeline, subsample_augment
@@ -105,7 +106,7 @@ def make_task(size: str = "default", *, random_state: int = 0):
     )
 
 
-class HapticImageInstances(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
+class HapticImageInstances(MetaEstimatorMixin, BaseEstimator):
     """Paper 001's instances of every trial: each BioTac (§3.7) at each sub-sampling offset (§3.4).
 
     ``fit`` trains ``estimator`` on every instance of the training trials; ``predict`` returns the prediction of
@@ -128,22 +129,24 @@ class HapticImageInstances(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
         from .._trial import Trial
         from .._trialset import TrialSet
 
-        offsets = range(self.factor) if self.augment else [0]
         copies = []
         for finger in self.fingers:
             names = {finger: "biotac0", f"{finger}_pac": "biotac0_pac"}
-            for offset in offsets:
+            for offset in self._offsets():
                 for t in subsample_augment(X, factor=self.factor, offsets=[offset])[0]:
                     signals = {ep: {names[m]: s for m, s in ms.items() if m in names} for ep, ms in t.signals.items()}
                     copies.append(Trial(signals, trial_id=f"{t.trial_id}/{finger}", object_id=t.object_id))
-        self.n_copies_ = len(self.fingers) * len(offsets)
         return TrialSet(copies, objects=X.objects, multilabels=X.multilabels)
+
+    def _offsets(self) -> list[int]:
+        return list(range(self.factor)) if self.augment else [0]
 
     def fit(self, X, y, groups=None):
         """Fit ``estimator`` on the instances of ``X``, each with its trial's targets and object id."""
         import sklearn
 
         instances = self._instances(X)
+        self.n_copies_ = len(self.fingers) * len(self._offsets())
         y_all = np.concatenate([np.asarray(y)] * self.n_copies_)
         self.estimator_ = clone(self.estimator)
         if groups is None:
@@ -155,6 +158,7 @@ class HapticImageInstances(MetaEstimatorMixin, ClassifierMixin, BaseEstimator):
 
     def predict(self, X) -> np.ndarray:
         """Predictions of every instance of ``X``: ``n_copies_ * len(X)`` rows, copy-major."""
+        check_is_fitted(self, "estimator_")
         return self.estimator_.predict(self._instances(X))
 
 

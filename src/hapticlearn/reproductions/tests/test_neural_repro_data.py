@@ -34,10 +34,9 @@ def test_instances_are_each_biotac_at_each_offset_copy_major(phac_trials):
     from hapticlearn.reproductions.haptic_images import HapticImageInstances
 
     trials = phac_trials[0][:4]
-    model = HapticImageInstances(None)
-    instances = model._instances(trials)
+    instances = HapticImageInstances(None)._instances(trials)
     n = len(trials)
-    assert model.n_copies_ == 10 and len(instances) == 10 * n
+    assert len(instances) == 10 * n
     for copy, (finger, offset) in enumerate((f, o) for f in ("biotac0", "biotac1") for o in range(5)):
         block = instances[np.arange(copy * n, (copy + 1) * n)]
         assert list(block.trial_ids) == [f"{t}#{offset}/{finger}" for t in trials.trial_ids]
@@ -51,8 +50,9 @@ def test_instances_are_each_biotac_at_each_offset_copy_major(phac_trials):
                 )
     first, second = (instances[i].signal("squeeze", "biotac0").data for i in (0, n))
     assert first.shape == second.shape and not np.allclose(first, second)  # offsets 0 and 1 differ
-    no_augment = HapticImageInstances(None, augment=False)
-    assert len(no_augment._instances(trials)) == 2 * n and no_augment.n_copies_ == 2
+    assert list(HapticImageInstances(None, augment=False)._instances(trials).trial_ids) == [
+        f"{t}#0/{finger}" for finger in ("biotac0", "biotac1") for t in trials.trial_ids
+    ]
 
 
 def test_split_covers_every_category_and_reads_it_from_the_trials(phac_trials):
