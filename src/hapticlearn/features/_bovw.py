@@ -69,9 +69,11 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
 
     Parameters
     ----------
-    descriptor : {"sift", "orb", "kaze"}, default="sift"
+    descriptor : {"sift", "orb", "kaze", "precomputed"}, default="sift"
         Local descriptor (OpenCV). Paper 002 uses SURF, which is patented and absent from the free
-        OpenCV build; SIFT is the closest free choice.
+        OpenCV build; SIFT is the closest free choice. ``"precomputed"``: every input is already one
+        image's ``(n_keypoints, dim)`` descriptor array (:func:`keypoint_descriptors`, computed once for
+        many fits: the dictionary still learns only from what ``fit`` gets).
     n_words : int, default=100
         Dictionary size (100 in paper 002).
     max_keypoints : int, default=500
@@ -97,7 +99,7 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
     """
 
     _parameter_constraints: dict = {
-        "descriptor": [StrOptions({"sift", "orb", "kaze"})],
+        "descriptor": [StrOptions({"sift", "orb", "kaze", "precomputed"})],
         "n_words": [Interval(Integral, 2, None, closed="left")],
         "max_keypoints": [Interval(Integral, 1, None, closed="left")],
         "max_descriptors": [Interval(Integral, 1, None, closed="left")],
@@ -133,19 +135,28 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         tags.input_tags.two_d_array = False
         return tags
 
-    def _descriptors(self, images) -> list[np.ndarray]:
-        return [keypoint_descriptors(img, self.descriptor, self.max_keypoints) for img in images]
+    def _descriptors(self, X, what: str) -> list[np.ndarray]:
+        """One descriptor array per image: computed, or checked when ``descriptor="precomputed"``."""
+        if self.descriptor != "precomputed":
+            images = collect_images(X, self.image, what=what)
+            return [keypoint_descriptors(img, self.descriptor, self.max_keypoints) for img in images]
+        sets = [np.asarray(d, dtype=np.float32) for d in X]
+        for i, d in enumerate(sets):
+            if d.ndim != 2 or d.shape[1] != sets[0].shape[1]:
+                raise ValueError(f"{what}: descriptor='precomputed' needs one (n_keypoints, dim) array per image "
+                                 f"with a common dim; item {i} has shape {d.shape}")
+        return sets
 
     def fit(self, X, y=None):
         """Learn the dictionary (on ``dictionary_images`` if given, else on ``X``). Returns self."""
         self._validate_params()
-        images = collect_images(X, self.image, what="BagOfVisualWords")
+        sets = self._descriptors(X, "BagOfVisualWords")
         if self.dictionary_images is not None:
-            images = collect_images(self.dictionary_images, self.image, what="BagOfVisualWords (dictionary_images)")
-        desc = np.concatenate(self._descriptors(images))
+            sets = self._descriptors(self.dictionary_images, "BagOfVisualWords (dictionary_images)")
+        desc = np.concatenate(sets)
         if len(desc) < self.n_words:
             raise ValueError(
-                f"{len(images)} images gave {len(desc)} {self.descriptor} descriptors, "
+                f"{len(sets)} images gave {len(desc)} {self.descriptor} descriptors, "
                 f"fewer than n_words={self.n_words}"
             )
         rng = check_random_state(self.random_state)
@@ -159,8 +170,7 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
     def transform(self, X) -> np.ndarray:
         """Word histograms, shape ``(n_images, n_words)``."""
         check_is_fitted(self, "dictionary_")
-        images = collect_images(X, self.image, what="BagOfVisualWords")
-        return word_histograms(self.kmeans_, self._descriptors(images), normalise=self.normalise)
+        return word_histograms(self.kmeans_, self._descriptors(X, "BagOfVisualWords"), normalise=self.normalise)
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         """``bovw_{descriptor}_word{i}``."""

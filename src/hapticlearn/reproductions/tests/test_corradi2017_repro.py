@@ -1,4 +1,4 @@
-"""The corradi2017 reproduction end to end in fast mode on the real VT60 subset."""
+"""The corradi2017 reproduction in fast mode on the real VT60 subset: counts, disjointness, saved Results."""
 
 from __future__ import annotations
 
@@ -7,43 +7,66 @@ import json
 import numpy as np
 import pytest
 
-from hapticlearn.reproductions.corradi2017 import METHODS, PUBLISHED, _balanced_draw, run
+from hapticlearn.evaluation import Results
+from hapticlearn.features import BagOfVisualWords
+from hapticlearn.features._bovw import keypoint_descriptors
+from hapticlearn.reproductions.corradi2017 import PUBLISHED, run
 
 
-def test_balanced_draw_spreads_the_budget():
+def test_precomputed_descriptors_give_the_same_words():
     rng = np.random.default_rng(0)
-    pools = {o: np.arange(10 * o, 10 * o + 6) for o in range(4)}
-    drawn = _balanced_draw(pools, 10, rng)
-    counts = np.bincount(drawn // 10, minlength=4)
-    assert counts.sum() == 10 and set(counts.tolist()) == {2, 3}
-    with pytest.raises(ValueError, match="pool"):
-        _balanced_draw(pools, 30, rng)
+    images = [(rng.random((64, 64)) > 0.5).astype(np.uint8) * 255 for _ in range(4)]
+    sets = [keypoint_descriptors(img) for img in images]
+    mine = BagOfVisualWords(descriptor="precomputed", n_words=8, random_state=0).fit(sets)
+    theirs = BagOfVisualWords(n_words=8, random_state=0).fit(images)
+    np.testing.assert_array_equal(mine.transform(sets), theirs.transform(images))
+    with pytest.raises(ValueError, match="item 1 has shape"):
+        mine.transform([sets[0], np.zeros(128)])
+
+
+@pytest.fixture(scope="module")
+def fast_run(shared_datasets, tmp_path_factory):
+    out = tmp_path_factory.mktemp("corradi")
+    return out, run(out, data=shared_datasets / "vt60-visuotactile", fast=True, seed=0)
 
 
 @pytest.mark.realdata
-def test_reproduction_fast_on_real_vt60(shared_datasets, tmp_path):
-    out = tmp_path / "corradi"
-    results = run(out, data=shared_datasets / "vt60-visuotactile", fast=True, seed=0, simulated=False)
-    assert (out / "results.json").is_file()
+@pytest.mark.parametrize(
+    ("task", "n_folds", "n_test", "n_train"),
+    # fast: instances 1-3 of 10 classes, 3 photos and 5 touches per object, 2 photos and 2 touches train
+    [("instance", 3, 10 * 1, 10 * (2 + 2)), ("class", 3, 10 * 3, 20 * (2 + 2))],
+)
+def test_counts_manifest_and_disjointness(fast_run, task, n_folds, n_test, n_train):
+    out, record = fast_run
+    assert record["tasks"][task]["n_rows"] == 150 + 90 + 90  # touches, photos, one case per photo
+    results = Results.load(out / task)
+    assert len(results.manifest) == n_folds == record["tasks"][task]["n_folds"]
+    for fold in results.manifest:
+        assert (fold["n_test"], fold["n_train"]) == (n_test, n_train)
+        assert all("+" in t for t in fold["test_trials"])  # only cases are tested
+        recordings = {part for t in fold["test_trials"] for part in t.split("+")}
+        assert not recordings & set(fold["train_trials"])  # no photo or touch of a test case trains
+        if task == "class":
+            assert not set(fold["train_objects"]) & set(fold["test_objects"]) and not fold["straddling_objects"]
+            assert len(fold["test_objects"]) == 10 and len({o.split("_")[0] for o in fold["test_objects"]}) == 10
+        else:
+            assert set(fold["train_objects"]) == set(fold["test_objects"]) and len(fold["test_objects"]) == 10
+    frame = results.frame
+    assert set(frame["data"]) == {"real"} and frame["object_overlap"].all() == (task == "instance")
+    summary = results.summary(ci=False).set_index("pipeline")["mean"]
+    assert abs(summary["chance"] - 0.1) < 0.1 and summary["majority"] == pytest.approx(0.1)
+    assert summary["vision"] > 0.2 and summary["blotted/vision"] <= summary["vision"]
+    assert {"touch/1", "touch/3", "product_loo/3", "blotted/concatenation/1"} <= set(summary.index)
+
+
+@pytest.mark.realdata
+def test_record_published_and_refusal(fast_run, shared_datasets):
+    out, record = fast_run
     on_disk = json.loads((out / "results.json").read_text())
-    assert on_disk["reproduction"] == "corradi2017" and on_disk["published"]["vision_unaltered"] == 0.86
-    vt = results["datasets"]["vt60"]
-    # fast mode: 3 instances per class, 3 photos and 5 touches per object
-    assert (vt["n_objects"], vt["n_classes"], vt["n_photos"], vt["n_touches"]) == (30, 10, 90, 150)
-    for task in ("instance", "class"):
-        exp1 = vt["accuracy_vs_touches"][task]
-        for cond in ("unaltered", "blotted"):
-            for method in METHODS:
-                rows = exp1[cond][method]
-                assert len(rows) == len(exp1["n_touches"])
-                assert all(0.0 <= r["mean"] <= 1.0 and r["ci95"][0] <= r["mean"] <= r["ci95"][1] for r in rows)
-        # vision is far above chance (0.1) on unaltered photos and blotting hurts it
-        vision = exp1["unaltered"]["vision"][0]["mean"]
-        assert vision > 0.2
-        assert exp1["blotted"]["vision"][0]["mean"] <= vision
-        assert vt["learning_efficiency"][task]["best_split"]
-    assert PUBLISHED["touch_1"] == 0.43
-    for name in results["figures"]:
-        assert (out / name).stat().st_size > 1000
+    assert on_disk["reproduction"] == "corradi2017" and PUBLISHED["vision"] == {"": 0.86}
+    assert on_disk["published"]["pipelines"]["vision"]["all"]["published"] == 0.86
+    assert set(on_disk["summary"]) == {"instance", "class"}
+    low, high = on_disk["summary"]["class"]["vision"]["ci95"]
+    assert low <= on_disk["summary"]["class"]["vision"]["mean"] <= high
     with pytest.raises(FileExistsError):
-        run(out, data=shared_datasets / "vt60-visuotactile", fast=True, simulated=False)
+        run(out, data=shared_datasets / "vt60-visuotactile", fast=True)
