@@ -46,8 +46,9 @@ def permutation_interval(
     exclude_overlap: bool = True,
 ) -> tuple[float, float, float]:
     """``(observed, low, high)``: the fold-mean ``metric`` of ``pipeline`` and the central ``level`` interval of
-    its null, with the true labels permuted across the tested objects (one object -> label map for all folds)
-    and the predictions kept.
+    its null, with the true labels permuted across the tested objects and the predictions kept: within each
+    fold where every fold tests several objects (a stratified design keeps its label counts), else across all
+    tested objects with one object -> label map for every fold (leave-one-object-out).
 
     For per-label protocols the metric is averaged over labels (every label permuted on its own). Folds whose
     objects straddle train and test are left out unless ``exclude_overlap=False`` (they are flagged already, and
@@ -64,28 +65,33 @@ def permutation_interval(
     per_label = any(e["scope"] for e in entries)
     kind = "binary" if per_label else results.record["kind"]
     classes = np.asarray(results.record["classes"], dtype=object) if not per_label else np.asarray([0, 1])
-    # one object -> label map per scope, over every object that was ever tested; a permutation reassigns it
-    scopes: dict[str, dict] = {}
     folds = []
     for e in entries:
         yt, yp = np.asarray(e["y_true"]), np.asarray(e["y_pred"])
         if yt.dtype != yp.dtype and yt.dtype.kind in "iub":
             yp = yp.astype(yt.dtype)
         groups = np.asarray(e["object_ids"], dtype=object)
-        label_of = scopes.setdefault(e["scope"], {})
-        for g, row in zip(groups, yt):
-            label_of.setdefault(g, row)
-        folds.append((e["scope"], yt, yp, groups))
-    tables = {sc: (list(m), np.asarray(list(m.values()))) for sc, m in scopes.items()}
+        _, first, inverse = np.unique(groups, return_index=True, return_inverse=True)
+        folds.append((e["scope"], yt, yp, groups, first, inverse))
+    # permute within each fold where every fold tests several objects (keeps a stratified design's label counts),
+    # else across all tested objects of a scope, one object -> label map for every fold (leave-one-object-out)
+    within = all(len(f[4]) >= 2 for f in folds)
+    pooled: dict[str, dict] = {}
+    for scope, yt, _, groups, first, _ in folds:
+        for g, i in zip(groups[first], first):
+            pooled.setdefault(scope, {}).setdefault(g, yt[i])
+    tables = {sc: (list(m), np.asarray(list(m.values()))) for sc, m in pooled.items()}
 
     def value(rng: np.random.RandomState | None) -> float:
         relabel = {}
-        for sc, (objects, labels) in tables.items():
-            order = rng.permutation(len(objects)) if rng is not None else np.arange(len(objects))
-            relabel[sc] = dict(zip(objects, labels[order]))
+        if rng is not None and not within:
+            for sc, (objects, labels) in tables.items():
+                relabel[sc] = dict(zip(objects, labels[rng.permutation(len(objects))]))
         out = []
-        for sc, yt, yp, groups in folds:
-            if rng is not None:
+        for sc, yt, yp, groups, first, inverse in folds:
+            if rng is not None and within:
+                yt = yt[first][rng.permutation(len(first))][inverse]
+            elif rng is not None:
                 yt = np.asarray([relabel[sc][g] for g in groups])
             out.append(score(metric, kind, yt, yp, classes, groups)[""])
         return float(np.mean(out))

@@ -43,7 +43,8 @@ class _Spy(ClassifierMixin, BaseEstimator):
 
 def _tiny(y, groups) -> TaskData:
     n = len(groups)
-    return TaskData(np.arange(n, dtype=float)[:, None], np.asarray(y), np.unique(y), groups, [f"t{i}" for i in range(n)])
+    trial_ids = [f"t{i}" for i in range(n)]
+    return TaskData(np.arange(n, dtype=float)[:, None], np.asarray(y), np.unique(y), groups, trial_ids)
 
 
 def test_demo_task_gives_the_tidy_table_with_baselines_and_manifest():
@@ -95,7 +96,8 @@ def test_groups_reach_requesting_steps_through_routing():
     data = _tiny(["x", "x", "y", "y", "x", "y"], ["a", "a", "b", "b", "c", "c"])
     task = Task("tiny", dataset="demo", target="t", data="simulated")
     protocol = ObjectGroupKFold(3, random_state=0)
-    Evaluation(task, protocol=protocol, data=data, baselines=False).run({"spy": make_pipeline(StandardScaler(), _Spy())})
+    evaluation = Evaluation(task, protocol=protocol, data=data, baselines=False)
+    evaluation.run({"spy": make_pipeline(StandardScaler(), _Spy())})
     folds = list(protocol.split(data.X, None, data.groups))
     assert _Spy.calls == [data.groups[train].tolist() for train, _ in folds]
 

@@ -1,10 +1,11 @@
 """The leakage canary, on every registered task: permuted labels fall to chance; a leak is caught or flagged.
 
 Labels are permuted across objects (each object keeps one consistent label). An honest pipeline's score must then
-lie inside the permutation null of its own predictions (:func:`permutation_interval`, 99 %), not above a
-hand-picked threshold. Where whole objects cannot be held out (one physical sample per class), every row must be
-flagged ``object_overlap``. A protocol that puts test objects in training is refused by the straddling guard, and
-one that declares the overlap is flagged and visibly beats the null (the canary has power).
+stay under the upper bound of the permutation null of its own predictions (:func:`permutation_interval`, its
+99.95 % quantile: a 1 % family-wise level over the registered tasks), not under a hand-picked threshold. Where
+whole objects cannot be held out (one physical sample per class), every row must be flagged ``object_overlap``.
+A protocol that puts test objects in training is refused by the straddling guard, and one that declares the
+overlap is flagged and visibly beats the null (the canary has power).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from hapticlearn.evaluation import (
     permute_labels_across_objects,
 )
 from hapticlearn.features import ChannelStatistics
-from hapticlearn.model_selection import ObjectOverlapError, WithinObjectTrialSplit
+from hapticlearn.model_selection import ObjectOverlapError
 from hapticlearn.models import PerLabelClassifier
 
 
@@ -48,8 +49,13 @@ class _Summary(TransformerMixin, BaseEstimator):
 
 
 def _pipeline(multilabel: bool = False):
-    forest = RandomForestClassifier(30, max_depth=6, random_state=0, n_jobs=1)
+    forest = RandomForestClassifier(15, max_depth=6, random_state=0, n_jobs=1)
     return make_pipeline(_Summary(), PerLabelClassifier(forest) if multilabel else forest)
+
+
+def _forest(multilabel: bool = False):
+    """The classifier alone, for features computed once (trial-wise and label-free, so no fold can leak)."""
+    return _pipeline(multilabel)[-1]
 
 
 REAL = set(list_tasks("real"))
@@ -64,7 +70,8 @@ def test_permuted_labels_fall_to_chance_or_are_flagged(name, request):
     data = permute_labels_across_objects(task.load(data_home), random_state=1)
     protocol = task.default_protocol(data, random_state=0)
     joint = task.kind == "multilabel" and not getattr(protocol, "per_label", False)
-    results = Evaluation(task, protocol=protocol, data=data).run({"honest": _pipeline(joint)})
+    features = _Summary().transform(data.X)
+    results = Evaluation(task, protocol=protocol, data=data).run({"honest": _forest(joint)}, X={"honest": features})
     frame = results.frame
     if not task.objects_held_out:
         assert frame["object_overlap"].all(), "a within-object protocol must flag every row"
@@ -74,8 +81,10 @@ def test_permuted_labels_fall_to_chance_or_are_flagged(name, request):
     assert {(r.label, r.fold) for r in flagged.itertuples()} == straddling  # flags exactly the straddling folds
     assert not frame["leaky"].any()
     metric = frame["metric"].iloc[0]
-    observed, low, high = permutation_interval(results, "honest", metric, n_permutations=300)
-    assert low <= observed <= high, f"{name}: permuted-label {metric} {observed:.3f} outside null [{low:.3f}, {high:.3f}]"
+    # one-sided: a leak inflates the score; leave-one-object-out may deflate it (the held-out object's class is
+    # the rarer one in training), which is no leak. Upper 99.95 % quantile: about 1 % over all tasks (Bonferroni).
+    observed, _, high = permutation_interval(results, "honest", metric, n_permutations=2000, level=0.999)
+    assert observed <= high + 1e-9, f"{name}: permuted-label {metric} {observed:.3f} above its null's {high:.3f}"
 
 
 def test_trial_level_folds_are_refused_by_the_guard():
@@ -84,12 +93,23 @@ def test_trial_level_folds_are_refused_by_the_guard():
         Evaluation(task, protocol=KFold(4, shuffle=True, random_state=0)).run({"rf": _pipeline(False)})
 
 
+class _TrainsOnTestToo:
+    """A deliberate leak: every fold trains on all trials, test trials included, and says so."""
+
+    allows_object_overlap = True
+    protocol = "leak: test trials in training"
+
+    def split(self, X, y=None, groups=None):
+        n = len(groups)
+        for fold in np.array_split(np.arange(n), 3):
+            yield np.arange(n), fold
+
+
 def test_a_declared_leak_is_flagged_and_beats_the_null():
-    """Within-object folds on permuted labels: the model recognises the objects, so it scores far above chance."""
+    """Test trials in training on permuted labels: the model remembers them, so it scores far above the null."""
     task = get_task("demo/material")
     data = permute_labels_across_objects(task.load(), random_state=1)
-    protocol = WithinObjectTrialSplit((1, 3), n_repeats=2, random_state=0)
-    results = Evaluation(task, protocol=protocol, data=data).run({"rf": _pipeline(False)})
+    results = Evaluation(task, protocol=_TrainsOnTestToo(), data=data).run({"rf": _pipeline(False)})
     assert results.frame["object_overlap"].all()
-    observed, low, high = permutation_interval(results, "rf", "accuracy", n_permutations=300)
+    observed, low, high = permutation_interval(results, "rf", "accuracy", n_permutations=300, exclude_overlap=False)
     assert observed > high
