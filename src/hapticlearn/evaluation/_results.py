@@ -134,6 +134,61 @@ class Results:
             return np.nan, np.nan
         return res["low"], res["high"]
 
+    def _pooled_labels(self, pipeline: str, labels: list[str]):
+        """Per-label test predictions of ``pipeline`` as one trial x label 0/1 table (0 where not tested)."""
+        trials: dict[Any, int] = {}
+        objects: list[Any] = []
+        cells = []
+        for e in (e for e in self.folds if e["pipeline"] == pipeline):
+            j = labels.index(e["scope"])
+            for t, o, yt, yp in zip(e["test_trials"], e["object_ids"], e["y_true"], e["y_pred"], strict=True):
+                if t not in trials:
+                    trials[t] = len(trials)
+                    objects.append(o)
+                cells.append((trials[t], j, int(yt), int(yp)))
+        y_true = np.zeros((len(trials), len(labels)), dtype=int)
+        y_pred = np.zeros_like(y_true)
+        tested = np.zeros(y_true.shape, dtype=bool)
+        for i, j, yt, yp in cells:
+            if tested[i, j]:
+                raise ValueError(f"trial {list(trials)[i]!r} is tested more than once for label {labels[j]!r}")
+            tested[i, j], y_true[i, j], y_pred[i, j] = True, yt, yp
+        return y_true, y_pred, np.asarray(objects, dtype=object)
+
+    def f1_by_object(self, *, n_boot: int = 1000, level: float = 0.95, random_state=0) -> pd.DataFrame:
+        """Paper 004's F1 "calculated by object rather than by adjective", for per-label protocols, per pipeline.
+
+        Where every label was evaluated on its own splits (Penn's per-adjective splits), ``summary`` averages by
+        label. This pools the labels into one trial x label table instead: each test trial is scored on the labels
+        whose test split held it (the others count as neither true nor predicted), its F1 averaged within and
+        then over objects (scorer ``f1_by_object``), with a bootstrap CI over the test objects.
+        """
+        if {m["scope"] for m in self.manifest} == {""}:
+            raise ValueError("f1_by_object is for per-label protocols; elsewhere score 'f1_by_object' directly")
+        labels = [str(c) for c in self.record["classes"]]
+        rows = []
+        for pipeline in dict.fromkeys(self.frame["pipeline"]):
+            yt, yp, groups = self._pooled_labels(pipeline, labels)
+
+            def metric_fn(t, p, g):
+                return score("f1_by_object", "multilabel", t, p, labels, g)[""]
+
+            res = bootstrap_ci(metric_fn, yt, yp, groups, n_boot=n_boot, level=level, random_state=random_state,
+                               with_groups=True)
+            rows.append({
+                "task": self.record["task"]["name"],
+                "data": self.record["task"]["data"],
+                "pipeline": pipeline,
+                "metric": "f1_by_object",
+                "value": res["estimate"],
+                "ci_low": res["low"],
+                "ci_high": res["high"],
+                "n_objects": res["n_objects"],
+                "n_trials": len(yt),
+                "leaky": bool(self.frame.loc[self.frame["pipeline"] == pipeline, "leaky"].any()),
+            })
+        return pd.DataFrame(rows)
+
     # -- files -----------------------------------------------------------------------------------------------
     def save(self, folder: str | os.PathLike, *, overwrite: bool = False) -> Path:
         """Write ``results.csv`` (the table), ``results.json`` (record and summary) and ``folds.json``; atomic."""

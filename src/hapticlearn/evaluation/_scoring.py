@@ -23,8 +23,43 @@ def _per_column(fn) -> Scorer:
     return scorer
 
 
+def _binary_counts(a, b) -> tuple[int, int, int]:
+    """True positives, true and predicted positives of 0/1 labels (numpy: bootstrap CIs call it thousands of times)."""
+    a, b = np.asarray(a).astype(bool), np.asarray(b).astype(bool)
+    return int((a & b).sum()), int(a.sum()), int(b.sum())
+
+
+def _ratio(num: float, den: float) -> float:
+    return float(num / den) if den else 0.0  # scikit-learn's zero_division=0
+
+
 def _f1_positive(a, b) -> float:
-    return skm.f1_score(a.astype(int), b.astype(int), zero_division=0)
+    tp, t, p = _binary_counts(a, b)
+    return _ratio(2 * tp, t + p)
+
+
+def _precision_positive(a, b) -> float:
+    tp, _, p = _binary_counts(a, b)
+    return _ratio(tp, p)
+
+
+def _recall_positive(a, b) -> float:
+    tp, t, _ = _binary_counts(a, b)
+    return _ratio(tp, t)
+
+
+def _accuracy(a, b) -> float:
+    return float(np.mean(np.asarray(a) == np.asarray(b)))
+
+
+def _f1_classes(a, b, average: str) -> float:
+    """Macro or support-weighted F1 over the classes in ``a`` or ``b`` (scikit-learn's, ``zero_division=0``)."""
+    a, b = np.asarray(a), np.asarray(b)
+    classes = np.unique(np.concatenate([a, b]))
+    f1 = np.array([_f1_positive(a == c, b == c) for c in classes])
+    if average == "macro":
+        return float(f1.mean())
+    return float(np.average(f1, weights=[np.sum(a == c) for c in classes]))
 
 
 def _f1_by_object(y_true, y_pred, classes, groups) -> float:
@@ -60,16 +95,16 @@ def _one_d(fn) -> Scorer:
 
 SCORERS: dict[str, dict[str, Scorer]] = {
     "single": {
-        "accuracy": _one_d(skm.accuracy_score),
+        "accuracy": _one_d(_accuracy),
         "balanced_accuracy": _one_d(skm.balanced_accuracy_score),
-        "f1_macro": _one_d(lambda a, b: skm.f1_score(a, b, average="macro", zero_division=0)),
-        "f1_weighted": _one_d(lambda a, b: skm.f1_score(a, b, average="weighted", zero_division=0)),
+        "f1_macro": _one_d(lambda a, b: _f1_classes(a, b, "macro")),
+        "f1_weighted": _one_d(lambda a, b: _f1_classes(a, b, "weighted")),
     },
     "binary": {  # one label of a multilabel task evaluated on its own splits
         "f1": _one_d(_f1_positive),
-        "precision": _one_d(lambda a, b: skm.precision_score(a.astype(int), b.astype(int), zero_division=0)),
-        "recall": _one_d(lambda a, b: skm.recall_score(a.astype(int), b.astype(int), zero_division=0)),
-        "accuracy": _one_d(skm.accuracy_score),
+        "precision": _one_d(_precision_positive),
+        "recall": _one_d(_recall_positive),
+        "accuracy": _one_d(_accuracy),
     },
     "multilabel": {
         "f1": _per_column(_f1_positive),
@@ -79,8 +114,8 @@ SCORERS: dict[str, dict[str, Scorer]] = {
         "hamming": lambda t, p, c, g: float(np.mean(t != p)),
     },
     "multioutput": {
-        "accuracy": _per_column(skm.accuracy_score),
-        "f1_weighted": _per_column(lambda a, b: skm.f1_score(a, b, average="weighted", zero_division=0)),
+        "accuracy": _per_column(_accuracy),
+        "f1_weighted": _per_column(lambda a, b: _f1_classes(a, b, "weighted")),
         "exact_match": _exact_match,
     },
 }
