@@ -1,37 +1,42 @@
 """Chu et al. (PHAC-1, ICRA 2013; PHAC-2, RAS 2015): haptic adjectives from the Penn team's own features and splits.
 
-On ``phac2-penn-bolt-features`` (600 trials, 60 objects, 4 EPs, 24 adjectives) every learner is trained, per
-adjective, on the Penn train split and scored by F1 of the positive class on the Penn test split; the mean over
-the 24 adjectives is set beside the published figures (PHAC-1: 0.57 static, 0.79 dynamic; PHAC-2: 0.77).
+Task ``phac2/adjectives`` (``phac2-penn-bolt-features``: 600 trials, 60 objects, 4 EPs, 24 adjectives) with its
+default protocol, Penn's shipped per-adjective train/test splits: every learner is trained, per adjective, on the
+Penn train split and scored by the F1 of the positive class on the Penn test split. Two averages are reported:
+
+- the mean F1 over the 24 adjectives (and over the 21 whose split holds whole objects out), the per-adjective view;
+- paper 004's average (§V-A: "calculated by object rather than by adjective"): the F1 of each test trial's adjective
+  set, pooled over the adjectives whose Penn test split holds that trial, averaged within and then over objects
+  (:meth:`Results.f1_by_object`). The published 0.57 / 0.79 are of that kind, on PHAC-1's 8 unfelt objects.
 
 Learners:
 
 - ``static_best_ep``: paper 004's static learner, gradient tree boosting per EP, tuned and EP-selected by
   object-aware CV on the training objects only (the paper picked the EP on test data and called that biased);
-- ``static_all_eps``: the same on all four EPs' 188 features;
-- ``svm_hmm_scores`` (**leaky**): linear SVM on the 16 shipped HMM log-likelihoods. Penn trained those HMMs on the
-  positive trials of the test objects too (``docs/penn-static-features.md`` §6), so this number is optimistic;
-- modern baselines on the 188 static features: random forest, and logistic regression on quantile-normalised
-  features (the TDC column has outliers up to 3e12).
+- ``static_all_eps``: the same on all four EPs' 188 features (full mode only: it is the slow one);
+- ``svm_hmm_scores`` (**leaky**): linear SVM on the 16 shipped HMM log-likelihoods of each adjective. Penn trained
+  those HMMs on the positive trials of the test objects too (``docs/penn-static-features.md`` §6);
+- modern baselines on the 188 static features: logistic regression on quantile-normalised features (the TDC column
+  has outliers up to 3e12), and a class-balanced random forest (full mode only).
 
-The Penn splits divide one object's runs 5/5 for ``nice``, ``sticky`` and ``unpleasant``; results give the mean over
-the other 21 (object-disjoint) adjectives too.
+The Penn splits divide one object's runs 5/5 for ``nice``, ``sticky`` and ``unpleasant`` (their rows say
+``object_overlap=True``).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
-from sklearn.metrics import f1_score, precision_score, recall_score
+from sklearn.metrics import f1_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import QuantileTransformer
 
-from ..evaluation import PredefinedObjectSplit
+from ..evaluation import Evaluation, Results
+from ..model_selection import bootstrap_ci
 from ..models import (
     LinearSVMCV,
     SafeBinaryClassifier,
@@ -43,127 +48,95 @@ from ..models import (
 from ..utils import logger, progress, run_record, write_json
 from ._registry import check_out_dir, register
 
-__all__ = ["PUBLISHED", "load_penn", "run"]
+__all__ = ["LEAKY", "PUBLISHED", "TASK", "headline", "run"]
 
 DATASET = "phac2-penn-bolt-features"
+TASK = "phac2/adjectives"
+#: Learners that saw test labels by design: Penn's HMMs were trained on the test objects' positive trials.
+LEAKY = frozenset({"svm_hmm_scores"})
 
-#: Published mean F1 over adjectives on unfelt objects.
+#: Published F1 on unfelt objects, each with where it is stated and how it was averaged.
 PUBLISHED: dict[str, dict[str, Any]] = {
-    "phac1_static": {"mean_f1": 0.57, "source": "Chu et al., ICRA 2013 (PHAC-1), static features"},
-    "phac1_dynamic": {"mean_f1": 0.79, "source": "Chu et al., ICRA 2013 (PHAC-1), dynamic (HMM) features"},
-    "phac2": {"mean_f1": 0.77, "source": "Chu et al., RAS 2015 (PHAC-2)"},
+    "phac1_static": {
+        "f1": 0.57,
+        "average": "by object",
+        "source": "Chu et al., ICRA 2013 (paper 004), abstract and §V-A: static features, best EP per adjective "
+        "chosen on the test set; F1 calculated by object on the 8 previously unfelt objects of Fig. 6 (PHAC-1: "
+        "51 objects, 34 adjectives, 5 EPs, not this corpus)",
+    },
+    "phac1_dynamic": {
+        "f1": 0.79,
+        "average": "by object",
+        "source": "Chu et al., ICRA 2013 (paper 004), abstract and §V-B: SVM on the HMM log-likelihoods of 4 EPs x "
+        "4 sensors, same 8 unfelt objects",
+    },
+    "phac2": {
+        "f1": 0.77,
+        "average": "not verified",
+        "source": "Chu et al., RAS 2015 (PHAC-2); that paper is not among this project's sources, so its section and "
+        "averaging are not verified here",
+    },
 }
 
 FAST_GRID = {"learning_rate": [0.2], "n_estimators": [20], "max_depth": [2]}
 
 
-def load_penn(data: str | Path | None = None):
-    """The Penn features via :func:`hapticlearn.datasets.load_phac2_penn_features`.
-
-    ``data`` is the dataset folder itself or the folder that holds it (default: the data home).
-    """
-    from ..datasets import load_phac2_penn_features
-
-    if data is None:
-        return load_phac2_penn_features()
-    data = Path(data)
-    return load_phac2_penn_features(data_home=data.parent if data.name == DATASET else data)
-
-
-def _learners(feats, fast: bool, seed: int) -> dict[str, dict[str, Any]]:
-    """name -> {make: () -> estimator, X: features, leaky: bool, description}."""
-    X_static = feats.features().to_numpy(dtype=float)
+def _learners(feats, fast: bool, seed: int) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(pipelines, X)`` for :meth:`Evaluation.run`: the estimators, and the HMM scores' per-adjective input."""
     ep_cols = ep_columns_from_names([c.replace("__", "/", 1) for c in feats.features().columns])
     grid = FAST_GRID if fast else None
     cv = 2 if fast else 3
-    out: dict[str, dict[str, Any]] = {
-        "static_best_ep": {
-            "make": lambda: StaticBestEPClassifier(ep_cols, param_grid=grid, cv=cv, random_state=seed),
-            "X": lambda adj: X_static,
-            "leaky": False,
-            "description": "gradient tree boosting per EP, EP chosen by CV on training objects (paper 004 static)",
-        },
-        "static_all_eps": {
-            "make": lambda: StaticAllEPsClassifier(param_grid=grid, cv=cv, random_state=seed),
-            "X": lambda adj: X_static,
-            "leaky": False,
-            "description": "gradient tree boosting on the 188 static features of all 4 EPs",
-        },
-        "svm_hmm_scores": {
-            "make": lambda: LinearSVMCV(
-                C_grid=(0.1, 1.0) if fast else (0.01, 0.1, 1.0, 10.0), cv=cv, random_state=seed
-            ),
-            "X": lambda adj: feats.hmm_scores(adj).to_numpy(dtype=float),
-            "leaky": True,
-            "description": "linear SVM on the 16 shipped HMM log-likelihoods; the HMMs saw test positives",
-        },
-        "logreg_all_eps": {
-            "make": lambda: make_pipeline(
-                QuantileTransformer(n_quantiles=100, output_distribution="normal"),
-                make_classifier("logistic_regression", random_state=seed, C=0.1, class_weight="balanced"),
-            ),
-            "X": lambda adj: X_static,
-            "leaky": False,
-            "description": "quantile-normalised static features (188) → class-balanced logistic regression",
-        },
+    learners: dict[str, Any] = {
+        "static_best_ep": StaticBestEPClassifier(ep_cols, param_grid=grid, cv=cv, random_state=seed),
+        "static_all_eps": StaticAllEPsClassifier(param_grid=grid, cv=cv, random_state=seed),
+        "svm_hmm_scores": LinearSVMCV(C_grid=(0.1, 1.0) if fast else (0.01, 0.1, 1.0, 10.0), cv=cv,
+                                      random_state=seed),
+        "logreg_all_eps": make_pipeline(
+            QuantileTransformer(n_quantiles=100, output_distribution="normal"),
+            make_classifier("logistic_regression", random_state=seed, C=0.1, class_weight="balanced"),
+        ),
+        "random_forest_all_eps": make_classifier(
+            "random_forest", random_state=seed, n_estimators=300, class_weight="balanced_subsample",
+            min_samples_leaf=2,
+        ),
     }
-    if fast:  # CI: the all-EPs boosting (188 features) is the slow one
-        del out["static_all_eps"]
-    else:
-        out["random_forest_all_eps"] = {
-            "make": lambda: make_classifier(
-                "random_forest",
-                random_state=seed,
-                n_estimators=300,
-                class_weight="balanced_subsample",
-                min_samples_leaf=2,
-            ),
-            "X": lambda adj: X_static,
-            "leaky": False,
-            "description": "random forest (300 trees, balanced) on the 188 static features",
+    if fast:  # CI: the all-EPs boosting (188 features) and the forest are the slow ones
+        del learners["static_all_eps"], learners["random_forest_all_eps"]
+    pipelines = {name: SafeBinaryClassifier(est) for name, est in learners.items()}  # one-class training splits
+    X = {"svm_hmm_scores": lambda adjective: feats.hmm_scores(adjective).to_numpy(dtype=float)}
+    return pipelines, X
+
+
+def _mean_ci(values: pd.Series, n_boot: int) -> list[float]:
+    """95 % CI of the mean of per-adjective F1s, the adjectives resampled (:func:`bootstrap_ci` over labels)."""
+    v = values.to_numpy(dtype=float)
+    res = bootstrap_ci(lambda t, p: float(np.mean(t)), v, v, values.index.to_numpy(), n_boot=n_boot)
+    return [round(res["low"], 4), round(res["high"], 4)]
+
+
+def headline(results: Results, *, n_boot: int = 1000) -> dict[str, dict[str, Any]]:
+    """Per pipeline: mean F1 over adjectives (all, object-disjoint; CIs over adjectives) and paper 004's F1 by
+    object (CI over test objects)."""
+    f1 = results.frame.query("metric == 'f1' and label != ''")
+    per_adjective = f1.pivot(index="label", columns="pipeline", values="value")
+    disjoint = sorted(set(f1.loc[~f1["object_overlap"], "label"]))
+    by_object = results.f1_by_object(n_boot=n_boot).set_index("pipeline")
+    out: dict[str, dict[str, Any]] = {}
+    for pipeline, row in by_object.iterrows():
+        values = per_adjective[pipeline]
+        out[str(pipeline)] = {
+            "leaky": bool(row["leaky"]),
+            "mean_f1": round(float(values.mean()), 4),
+            "mean_f1_ci95": _mean_ci(values, n_boot),
+            "mean_f1_object_disjoint": round(float(values[disjoint].mean()), 4),
+            "mean_f1_object_disjoint_ci95": _mean_ci(values[disjoint], n_boot),
+            "f1_by_object": round(float(row["value"]), 4),
+            "f1_by_object_ci95": [round(float(row["ci_low"]), 4), round(float(row["ci_high"]), 4)],
+            "n_adjectives": len(values),
+            "n_object_disjoint_adjectives": len(disjoint),
+            "n_test_objects": int(row["n_objects"]),
         }
     return out
-
-
-def evaluate_learner(
-    make: Callable[[], Any], features: Callable[[str], np.ndarray], feats, adjectives: list[str], *, desc: str
-) -> dict[str, Any]:
-    """Train/test one learner on every adjective's Penn split; per-adjective F1, precision, recall."""
-    groups = feats.groups
-    per_adjective: dict[str, dict[str, Any]] = {}
-    for adj in progress(adjectives, desc=desc):
-        X = features(adj)
-        y = feats.labels(adj).astype(int)
-        split = PredefinedObjectSplit(
-            np.where(feats.splits[adj].to_numpy() == "test", 0, -1),
-            allow_object_overlap=not feats.is_object_disjoint(adj),
-        )
-        train, test = next(split.split(X, y, groups))
-        model = SafeBinaryClassifier(make()).fit(X[train], y[train], groups=groups[train])
-        pred = model.predict(X[test])
-        entry = {
-            "f1": float(f1_score(y[test], pred, zero_division=0)),
-            "precision": float(precision_score(y[test], pred, zero_division=0)),
-            "recall": float(recall_score(y[test], pred, zero_division=0)),
-            "n_test_trials": int(len(test)),
-            "n_test_positive_trials": int(y[test].sum()),
-            "test_objects": sorted(set(groups[test].tolist()), key=int),
-            "object_disjoint": bool(not split.straddling_objects_[0]),
-        }
-        inner = model.estimator_
-        if inner is not None and hasattr(inner, "best_ep_"):
-            entry["best_ep"] = inner.best_ep_
-            entry["validation_f1"] = inner.validation_f1_
-        per_adjective[adj] = entry
-    f1s = np.array([v["f1"] for v in per_adjective.values()])
-    disjoint = np.array([v["f1"] for v in per_adjective.values() if v["object_disjoint"]])
-    boot = np.random.default_rng(0).choice(f1s, size=(2000, len(f1s))).mean(axis=1)
-    return {
-        "mean_f1": float(f1s.mean()),
-        "mean_f1_ci95_over_adjectives": [float(np.quantile(boot, 0.025)), float(np.quantile(boot, 0.975))],
-        "mean_f1_object_disjoint": float(disjoint.mean()) if len(disjoint) else None,
-        "per_adjective": per_adjective,
-    }
 
 
 @register(
@@ -173,49 +146,29 @@ def evaluate_learner(
     default_data=DATASET,
 )
 def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0) -> dict[str, Any]:
-    """Run every learner on every adjective; write ``out_dir/results.json`` and ``per_adjective_f1.csv``."""
+    """Every learner on every adjective's Penn split through :class:`Evaluation`; the :class:`Results` go to
+    ``out_dir`` (``Results.load(out_dir)``), with the published figures and :func:`headline` in its record.
+
+    ``data`` is the data home (default ``$HAPTICLEARN_DATA``). Returns the results as JSON with the headline as
+    ``summary``.
+    """
     out_dir = check_out_dir(out_dir)  # refused before the training, not after it
-    feats = load_penn(data)
-    adjectives = list(feats.adjective_names)
-    config = {
-        "reproduction": "chu2013",
-        "dataset": DATASET,
-        "data": data,
-        "fast": fast,
-        "split": "Penn predefined per-adjective train/test split",
-        "metric": "F1 of the positive class on test trials, averaged over adjectives",
-    }
-    results: dict[str, Any] = run_record(config, seed)
-    results["published"] = PUBLISHED
-    results["learners"] = {}
-    timings = {}
-    for name, spec in _learners(feats, fast, seed).items():
-        t0 = time.perf_counter()
-        res = evaluate_learner(spec["make"], spec["X"], feats, adjectives, desc=name)
-        timings[name] = time.perf_counter() - t0
-        res.update(leaky=spec["leaky"], description=spec["description"], wall_s=round(timings[name], 2))
-        results["learners"][name] = res
-        logger.info("chu2013 %s: mean F1 %.3f (leaky=%s)", name, res["mean_f1"], spec["leaky"])
-    honest = {k: v for k, v in results["learners"].items() if not v["leaky"]}
-    best = max(honest, key=lambda k: honest[k]["mean_f1"])
-    results["straddling_adjectives"] = [a for a in adjectives if not feats.is_object_disjoint(a)]
-    results["summary"] = {
-        "mean_f1": {k: round(v["mean_f1"], 3) for k, v in results["learners"].items()},
-        "leaky": [k for k, v in results["learners"].items() if v["leaky"]],
-        "best_honest": best,
-        "best_honest_mean_f1": round(honest[best]["mean_f1"], 3),
-        "published_phac2": PUBLISHED["phac2"]["mean_f1"],
-        "gap_to_phac2": round(honest[best]["mean_f1"] - PUBLISHED["phac2"]["mean_f1"], 3),
-        "note": "best_honest is picked on the test split among the honest learners; as a selection it is optimistic",
-    }
-    table = pd.DataFrame(
-        {k: {a: v["per_adjective"][a]["f1"] for a in adjectives} for k, v in results["learners"].items()}
+    evaluation = Evaluation(TASK, out=out_dir, random_state=seed, data_home=data)
+    feats = evaluation.load().source
+    pipelines, X = _learners(feats, fast, seed)
+    results = evaluation.run(pipelines, X=X, leaky=LEAKY)
+    top = headline(results)
+    for name, entry in top.items():
+        logger.info("chu2013 %s: mean F1 %.3f, by object %.3f (leaky=%s)", name, entry["mean_f1"],
+                    entry["f1_by_object"], entry["leaky"])
+    results.record.update(
+        reproduction={"name": "chu2013", "dataset": DATASET, "data": data, "fast": fast, "seed": seed},
+        published=PUBLISHED,
+        headline=top,
+        straddling_adjectives=[a for a in feats.adjective_names if not feats.is_object_disjoint(a)],
     )
-    table.index.name = "adjective"
-    out_dir.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out_dir / "per_adjective_f1.csv", float_format="%.4f")
-    write_json(out_dir / "results.json", results)
-    return results
+    results.save(out_dir, overwrite=True)  # the record now carries the published figures and the headline
+    return {**results.to_json(), "summary": top}
 
 
 # -- the full raw pipeline on the synthetic PHAC preset ---------------------------------------------------------------

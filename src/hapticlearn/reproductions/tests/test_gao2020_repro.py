@@ -1,4 +1,4 @@
-"""gao2020 fast mode on the real ``biotac-slide-20mat`` corpus: split honesty, result structure, seeds, no overwrite."""
+"""gao2020 fast mode on the real ``biotac-slide-20mat`` corpus: the two tasks' Results, split honesty, seeds."""
 
 import json
 
@@ -9,22 +9,23 @@ from typer.testing import CliRunner
 pytest.importorskip("aeon")
 
 from hapticlearn.cli import app
-from hapticlearn.evaluation import LeaveOneObjectOut, WithinObjectTrialSplit, split_manifest
+from hapticlearn.evaluation import Results
 from hapticlearn.reproductions import gao2020 as gao
 from hapticlearn.reproductions import get_reproduction
 
 _REAL_MAKE_CLASSIFIER = gao.make_classifier
 N_MATERIALS, N_FAST_TRIALS = 20, 8  # fast mode keeps trials 1-8 of every material
+N_TRIALS = N_MATERIALS * N_FAST_TRIALS
 # PROVENANCE.md: roughness is 11 smooth / 2 middle_rough / 7 rough materials
-ROUGHNESS_TRIALS = {"middle_rough": 2 * N_FAST_TRIALS, "rough": 7 * N_FAST_TRIALS, "smooth": 11 * N_FAST_TRIALS}
+ROUGHNESS_MATERIALS = {"middle_rough": 2, "rough": 7, "smooth": 11}
+PIPELINES = {"chance", "majority", "static", "minirocket"}
 
 
 @pytest.fixture(scope="module")
-def fast_results(shared_datasets, tmp_path_factory):
+def fast_run(shared_datasets, tmp_path_factory):
     out = tmp_path_factory.mktemp("gao2020") / "r"
     returned = gao.run(out, data=shared_datasets, fast=True, seed=0)
-    on_disk = json.loads((out / "results.json").read_text())
-    return out, returned, on_disk
+    return out, returned, json.loads((out / "results.json").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -32,71 +33,75 @@ def fast_trials(shared_datasets):
     return gao._load(shared_datasets, fast=True)
 
 
+def _accuracy(results: Results) -> dict[str, float]:
+    rows = results.summary(ci=False).query("metric == 'accuracy' and label == ''")
+    return dict(zip(rows["pipeline"], rows["mean"]))
+
+
 def test_registered():
     rep = get_reproduction("gao2020")
     assert rep.default_data == "biotac-slide-20mat" and rep.run is gao.run
 
 
-def test_results_json_matches_the_returned_record(fast_results):
-    _, returned, on_disk = fast_results
-    assert on_disk["summary"] == returned["summary"]
-    assert on_disk["seed"] == 0 and on_disk["config"]["fast"] is True
-    assert on_disk["config"]["n_trials"] == N_MATERIALS * N_FAST_TRIALS
-    assert on_disk["config"]["protocols"] == {"material": "WithinObjectTrialSplit", "roughness": "LeaveOneObjectOut"}
-    assert set(on_disk["tasks"]) == {"material", "roughness"}
-    for task, entry in on_disk["tasks"].items():
-        assert set(entry["pipelines"]) == {"static", "minirocket"}
-        for name, res in entry["pipelines"].items():
-            assert on_disk["summary"][f"{task}/{name}"] == pytest.approx(res["mean_accuracy"], abs=5e-4)
-            assert all(0.0 <= a <= 1.0 for a in res["accuracy_per_fold"])
-            assert res["mean_accuracy"] == pytest.approx(np.mean(res["accuracy_per_fold"]))
-            assert 0.0 <= res["macro_f1_pooled"] <= 1.0 and res["std_accuracy"] >= 0.0
+def test_index_is_what_run_returned(fast_run):
+    out, returned, on_disk = fast_run
+    assert on_disk == json.loads(json.dumps(returned, default=str))
+    assert on_disk["seed"] == 0 and on_disk["config"]["fast"] is True and on_disk["config"]["n_trials"] == N_TRIALS
+    assert on_disk["published"] == {} and "impossible" in on_disk["note"]
+    assert set(on_disk["tasks"]) == set(gao.TASKS)
+    for folder, entry in on_disk["tasks"].items():
+        assert entry["task"] == gao.TASKS[folder] and set(entry["pipelines"]) == PIPELINES
+        for pipe, head in entry["pipelines"].items():
+            assert on_disk["summary"][f"{folder}/{pipe}"] == head["accuracy"]
+            low, high = head["accuracy_ci95"]
+            assert 0.0 <= low <= high <= 1.0
+        assert (out / folder / "results.csv").is_file() and (out / folder / "folds.json").is_file()
 
 
-def test_material_split_is_flagged_within_object(fast_results, fast_trials):
-    _, _, res = fast_results
-    material = res["tasks"]["material"]
-    assert material["object_overlap"] is True
-    assert material["protocol"] == WithinObjectTrialSplit.protocol and "straddle" in material["protocol"]
-    assert material["n_classes"] == N_MATERIALS and material["chance"] == pytest.approx(1 / N_MATERIALS)
-    assert "impossible" in res["note"] and "within-object" in res["summary"]["note"]
-    # what the run's splitter does on this data: every material on both sides, 2 of its 8 trials in test
-    manifest = split_manifest(WithinObjectTrialSplit((1, 4), n_repeats=1, random_state=0), groups=fast_trials.groups)
-    assert fast_results[2]["tasks"]["material"]["split_manifest"] == manifest  # the results file records its folds
-    assert len(manifest) == 1 and len(manifest[0]["straddling_objects"]) == N_MATERIALS
-    assert manifest[0]["n_test"] == 2 * N_MATERIALS
-    for name, pipe in material["pipelines"].items():
-        assert len(pipe["accuracy_per_fold"]) == 1  # fast mode: one repeat
-        matrix = np.asarray(pipe["confusion"]["matrix"])
-        assert matrix.shape == (N_MATERIALS, N_MATERIALS)
-        np.testing.assert_array_equal(matrix.sum(axis=1), 2)  # 2 test trials of each material
-        assert pipe["mean_accuracy"] == pytest.approx(np.trace(matrix) / matrix.sum())
-        # far above the 5 % chance (measured: static 0.825, minirocket 0.975 on the 2-core dev CPU)
-        assert pipe["mean_accuracy"] > 10 * material["chance"], name
+def test_material_is_within_sample_and_flagged(fast_run, fast_trials):
+    out, _, index = fast_run
+    res = Results.load(out / "material")
+    assert res.record["task"]["name"] == "slide20/material" and res.record["task"]["data"] == "real"
+    assert res.record["protocol"]["name"] == "WithinObjectTrialSplit" and res.record["protocol"]["object_overlap"]
+    assert res.frame["object_overlap"].all() and not res.frame["leaky"].any()
+    assert set(res.frame["pipeline"]) == PIPELINES
+    (fold,) = res.manifest  # fast mode: one repeat of the 1:4 split
+    assert len(fold["straddling_objects"]) == N_MATERIALS  # every material on both sides, by design
+    assert fold["n_test"] == 2 * N_MATERIALS and fold["n_train"] == N_TRIALS - 2 * N_MATERIALS
+    assert sorted(fold["train_trials"] + fold["test_trials"]) == sorted(fast_trials.trial_ids.tolist())
+    tested = fast_trials.groups[np.isin(fast_trials.trial_ids, fold["test_trials"])]
+    assert dict(zip(*np.unique(tested, return_counts=True))) == {m: 2 for m in fast_trials.objects.index}
+    acc = _accuracy(res)
+    assert acc["majority"] == pytest.approx(1 / N_MATERIALS)  # balanced classes: one material's 2 of 40 trials
+    # measured before and after the rebuild, fast mode: static 0.875, minirocket 0.975 (chance 0.05)
+    assert 0.75 <= acc["static"] <= 1.0 and acc["minirocket"] >= 0.9
+    assert index["tasks"]["material"]["pipelines"]["static"]["object_overlap"] is True
 
 
-def test_roughness_split_is_object_disjoint(fast_results, fast_trials):
-    _, _, res = fast_results
-    rough = res["tasks"]["roughness"]
-    assert rough["object_overlap"] is False and rough["protocol"] == LeaveOneObjectOut.protocol
-    assert rough["n_classes"] == 3
-    assert rough["chance"] == pytest.approx(ROUGHNESS_TRIALS["smooth"] / (N_MATERIALS * N_FAST_TRIALS))
-    # the manifest of the splitter the run names, on the very trials it loaded: no material on both sides
-    manifest = split_manifest(LeaveOneObjectOut(), groups=fast_trials.groups)
-    assert fast_results[2]["tasks"]["roughness"]["split_manifest"] == manifest
-    assert len(manifest) == N_MATERIALS
-    assert sorted(m["test_objects"][0] for m in manifest) == sorted(fast_trials.objects.index.astype(str))
-    for fold in manifest:
+def test_roughness_is_leave_one_material_out(fast_run, fast_trials):
+    out, _, index = fast_run
+    res = Results.load(out / "roughness")
+    assert res.record["protocol"]["name"] == "LeaveOneObjectOut" and not res.record["protocol"]["object_overlap"]
+    assert not res.frame["object_overlap"].any()
+    assert len(res.manifest) == N_MATERIALS
+    assert sorted(m["test_objects"][0] for m in res.manifest) == sorted(fast_trials.objects.index)
+    for fold in res.manifest:
         assert fold["straddling_objects"] == [] and len(fold["test_objects"]) == 1
-        assert not set(fold["train_objects"]) & set(fold["test_objects"])
-        assert fold["n_test"] == N_FAST_TRIALS
-    for pipe in rough["pipelines"].values():
-        assert len(pipe["accuracy_per_fold"]) == N_MATERIALS  # one fold per held-out material
-        confusion = pipe["confusion"]
-        matrix = np.asarray(confusion["matrix"])
-        # every trial tested exactly once, with its own material's roughness
-        assert dict(zip(confusion["labels"], matrix.sum(axis=1).tolist())) == ROUGHNESS_TRIALS
-        assert pipe["mean_accuracy"] == pytest.approx(np.trace(matrix) / matrix.sum())
+        assert len(fold["test_trials"]) == N_FAST_TRIALS and len(fold["train_trials"]) == N_TRIALS - N_FAST_TRIALS
+        assert not set(fold["train_trials"]) & set(fold["test_trials"])
+    for pipe in PIPELINES:  # every trial tested once, with its own material's roughness
+        folds = [f for f in res.folds if f["pipeline"] == pipe]
+        assert sorted(t for f in folds for t in f["test_trials"]) == sorted(fast_trials.trial_ids.tolist())
+        y_true = np.concatenate([f["y_true"] for f in folds])
+        assert dict(zip(*np.unique(y_true, return_counts=True))) == {
+            c: n * N_FAST_TRIALS for c, n in ROUGHNESS_MATERIALS.items()
+        }
+    acc = _accuracy(res)
+    # a held-out smooth material leaves 10 smooth of 19 in training, so the majority always says smooth: 11/20
+    assert acc["majority"] == pytest.approx(11 / 20)
+    assert index["tasks"]["roughness"]["pipelines"]["majority"]["accuracy"] == pytest.approx(0.55)
+    # measured before and after the rebuild, fast mode: static 0.456, minirocket 0.544, no better than the majority
+    assert 0.3 <= acc["static"] <= 0.65 and 0.35 <= acc["minirocket"] <= 0.7
 
 
 def _small_models(name, *, random_state=None, **params):
@@ -113,18 +118,16 @@ def test_same_seed_same_results(fast_trials, tmp_path, monkeypatch):
     monkeypatch.setattr(gao, "_load", lambda data, fast: subset)
     monkeypatch.setattr(gao, "make_classifier", _small_models)
 
-    def tasks(out, seed):
+    def predictions(out, seed):
         res = gao.run(tmp_path / out, data="unused", fast=True, seed=seed)
         assert res["seed"] == seed and res["config"]["n_trials"] == 6 * N_FAST_TRIALS
-        for entry in res["tasks"].values():
-            for pipe in entry["pipelines"].values():
-                pipe.pop("wall_s")
-        return res["tasks"]
+        return {t: [(f["pipeline"], f["test_trials"], f["y_pred"]) for f in Results.load(tmp_path / out / t).folds]
+                for t in gao.TASKS}
 
-    first = tasks("a", 0)
-    assert len(first["roughness"]["pipelines"]["static"]["accuracy_per_fold"]) == 6
-    assert tasks("b", 0) == first
-    assert tasks("c", 1) != first  # the seed reaches the material split and the models
+    first = predictions("a", 0)
+    assert len([f for f in first["roughness"] if f[0] == "static"]) == 6
+    assert predictions("b", 0) == first
+    assert predictions("c", 1) != first  # the seed reaches the material split and the models
 
 
 def test_refuses_to_overwrite_results(tmp_path, shared_datasets):
@@ -138,3 +141,4 @@ def test_refuses_to_overwrite_results(tmp_path, shared_datasets):
     )
     assert result.exit_code != 0 and "exists" in result.output
     assert json.loads((out / "results.json").read_text()) == {"mine": 1}
+    assert not (out / "material").exists()  # refused before any training
