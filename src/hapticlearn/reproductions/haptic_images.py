@@ -129,6 +129,8 @@ class HapticImageInstances(MetaEstimatorMixin, BaseEstimator):
         from .._trial import Trial
         from .._trialset import TrialSet
 
+        if not isinstance(X, TrialSet):
+            raise TypeError(f"HapticImageInstances needs a TrialSet of BioTac trials, got {type(X).__name__}")
         copies = []
         for finger in self.fingers:
             names = {finger: "biotac0", f"{finger}_pac": "biotac0_pac"}

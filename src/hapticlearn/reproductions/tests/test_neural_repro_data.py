@@ -50,6 +50,8 @@ def test_instances_are_each_biotac_at_each_offset_copy_major(phac_trials):
                 )
     first, second = (instances[i].signal("squeeze", "biotac0").data for i in (0, n))
     assert first.shape == second.shape and not np.allclose(first, second)  # offsets 0 and 1 differ
+    with pytest.raises(TypeError, match="needs a TrialSet of BioTac trials, got ndarray"):
+        HapticImageInstances(None).fit(np.zeros((2, 3, 4)), np.zeros(2))
     assert list(HapticImageInstances(None, augment=False)._instances(trials).trial_ids) == [
         f"{t}#0/{finger}" for finger in ("biotac0", "biotac1") for t in trials.trial_ids
     ]
