@@ -198,7 +198,8 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, overwrite: boo
                 r.pipeline: {"mean": round(r.mean, 3), "ci95": [round(r.ci_low, 3), round(r.ci_high, 3)]}
                 for r in table.itertuples()
             }
-            record["tasks"][name] = {"folder": name, "n_folds": len(results.manifest), "protocol": repr(protocol),
+            record["tasks"][name] = {"folder": name, "data": results.record["task"]["data"], "n_folds":
+                                     len(results.manifest), "protocol": results.record["protocol"]["description"],
                                      "n_rows": len(task_data.groups), "touches_per_case": m_max}
             if name == "instance":
                 record["published"] = compare_published(

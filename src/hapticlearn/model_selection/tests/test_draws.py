@@ -122,4 +122,5 @@ def test_guard_and_bad_input():
         list(LeaveOneSetOutCases(mixed).split(X, None, groups))
     # the base class's straddling guard applies to the object-disjoint protocol
     assert not LeaveOneSetOutCases.allows_object_overlap and issubclass(ObjectOverlapError, ValueError)
+    assert WithinSetCases.allows_object_overlap and "straddle" in WithinSetCases.protocol
     assert "<" in repr(LeaveOneSetOutCases(sets, units=units)) and "rows>" in repr(LeaveOneSetOutCases(sets))

@@ -39,6 +39,8 @@ def fast_run(shared_datasets, tmp_path_factory):
 def test_counts_manifest_and_disjointness(fast_run, task, n_folds, n_test, n_train):
     out, record = fast_run
     assert record["tasks"][task]["n_rows"] == 150 + 90 + 90  # touches, photos, one case per photo
+    assert record["tasks"][task]["data"] == "real"
+    assert ("straddle" in record["tasks"][task]["protocol"]) == (task == "instance")
     results = Results.load(out / task)
     assert len(results.manifest) == n_folds == record["tasks"][task]["n_folds"]
     for fold in results.manifest:
