@@ -80,9 +80,8 @@ class AsTrialSet(TransformerMixin, BaseEstimator):
 def load_pairs(data_home=None, *, preset: str, size: str, image_size: int, random_state: int) -> TaskData:
     """Paired cases ``MultimodalArrays(tactile, image)``; PHAC-2's tactile entry holds the raw Trials.
 
-    ``source`` is the paired TrialSet.
     ``y`` is the merged multi-hot matrix; its labels are named ``head__label`` (heads colour, shape, material,
-    category) so that ``exact_match_per_head`` scores every head.
+    category) so that ``exact_match_per_head`` scores every head. ``source`` is the paired TrialSet.
     """
     from ._neural_data import load_mmm_pairs, mmm_tactile
 
