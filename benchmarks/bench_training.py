@@ -22,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 def cases(quick: bool = False):
     """(name, estimator factory, input shape(s), n_cases, y kind) at the papers' sizes and batch sizes."""
+    from hapticlearn.fusion import DeepFusionClassifier
     from hapticlearn.models.torch import (
         HapticImageCNNClassifier,
         MultitaskClassifier,
@@ -62,6 +63,13 @@ def cases(quick: bool = False):
             int(200 * s),
             "multitask",
         ),
+        (
+            "deep fusion lowrank 64+32 b64",
+            lambda: DeepFusionClassifier(kind="lowrank"),
+            {"vision": (64,), "touch": (32,)},
+            int(4000 * s),
+            3,
+        ),
     ]
 
 
@@ -81,10 +89,11 @@ def _plain_loop(est, X, y, device):
     """The reference: the fitted estimator's module and loss, trained by a bare loop for one epoch."""
     import torch
 
-    module, criterion = est.module_, est.net_.criterion_
-    optimizer = type(est.net_.optimizer_)(module.parameters(), lr=est.lr)
+    module, criterion = est.module_, est.criterion_
+    optimizer = type(est.optimizer_)(module.parameters(), lr=est.lr)
     y_enc = torch.as_tensor(est._encode_y(y))
     n = len(y_enc)
+    X = est._model_view(est._check_X(X, reset=False))  # what the module sees
     tensors = {k: torch.as_tensor(v) for k, v in X.items()} if isinstance(X, dict) else torch.as_tensor(X)
     module.train()
     if device.startswith("cuda"):

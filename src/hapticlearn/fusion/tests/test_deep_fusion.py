@@ -14,6 +14,14 @@ from hapticlearn.model_selection import check_object_disjoint  # noqa: E402
 from hapticlearn.models.torch import DeepFusionNet  # noqa: E402
 
 
+@pytest.fixture(autouse=True)
+def _one_thread():
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(old)
+
+
 @pytest.mark.parametrize("kind", FUSION_KINDS)
 def test_forward_shape_and_missing_modality(kind):
     torch.manual_seed(0)

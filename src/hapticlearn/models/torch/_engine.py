@@ -10,7 +10,7 @@ the training parameters below are declared once, here. The named estimators (:cl
 scaling (from the training part of that split). Then skorch runs the loop, the callbacks, early stopping and
 checkpointing. ``groups`` stop at ``fit``: skorch 1.4 forwards every ``fit`` keyword to ``module.forward``
 as well as to ``train_split`` (with and without scikit-learn's metadata routing; measured, see
-``tests/test_torch_engine.py``), so the net consumes them itself and hands skorch the split datasets
+``models/torch/tests/test_torch_engine.py``), so the net consumes them and hands skorch the split datasets
 (:meth:`TorchClassifier.get_split_datasets`).
 
 Every network is built as ``module(input_shape, n_outputs, **module__params)``: ``input_shape`` is the shape of
