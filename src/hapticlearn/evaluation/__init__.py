@@ -30,6 +30,7 @@ from ..model_selection import (
     score_single,
     split_manifest,
 )
+from ._canary import permutation_interval, permute_labels_across_objects
 from ._evaluation import BASELINES, Evaluation, take
 from ._results import Results
 from ._runner import PROTOCOLS, load_config, run_evaluation, validate_config
@@ -46,6 +47,8 @@ __all__ = [
     "Task",
     "TaskData",
     "get_task",
+    "permutation_interval",
+    "permute_labels_across_objects",
     "list_tasks",
     "register_task",
     "take",
