@@ -11,6 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..preprocessing._image_input import collect_images, to_float
 from ..preprocessing._images import rgb_to_grey
+from ..preprocessing._tags import haptic_tags
 
 __all__ = ["ColourHistogram", "rgb_to_hsv"]
 
@@ -69,6 +70,9 @@ class ColourHistogram(TransformerMixin, BaseEstimator):
         self.colour_space = colour_space
         self.joint = joint
         self.image = image
+
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "images")
 
     def _space(self, img: np.ndarray) -> str:
         return "grey" if img.ndim == 2 or self.colour_space == "grey" else self.colour_space

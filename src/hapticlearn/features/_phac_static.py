@@ -12,6 +12,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
+from ..preprocessing._tags import haptic_tags
 from . import _phac_math as pm
 
 __all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features"]
@@ -175,6 +176,8 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         ``ep__modality__channel__stat`` names; :data:`PENN_STATIC_NAMES` gives the stored names.
     penn_names_ : ndarray of str
         The stored Penn name of every output column (``hold__pdc_rise_count_f0``…).
+    n_features_in_ : int
+        Input channels read from a trial (fingers, their PAC and the gripper, over the EPs used).
 
     Examples
     --------
@@ -210,6 +213,9 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         self.gripper = gripper
         self.baseline_ep = baseline_ep
         self.blind_baseline = blind_baseline
+
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "trialset")
 
     def _column_layout(self) -> tuple[list[str], list[str]]:
         fingers = list(self.fingers)
@@ -251,9 +257,15 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         names, penn = self._column_layout()
         self.feature_names_out_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in names], dtype=object)
         self.penn_names_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in penn], dtype=object)
-        self.n_features_in_ = len(self.eps_)
+        self.n_features_in_ = self._n_channels(X[0])
         self._warned_height = False
         return self
+
+    def _n_channels(self, trial: Trial) -> int:
+        """Input channels read from a trial: every finger, its PAC and the gripper, in every EP used."""
+        mods = [m for f in self.fingers for m in (f, f"{f}_pac")] + ([self.gripper] if self.gripper else [])
+        eps = self.eps_ + ([self.baseline_ep] if self.baseline_ep else [])
+        return sum(trial.signals[ep][m].n_channels for ep in eps for m in mods if m in trial.signals.get(ep, {}))
 
     def _finger_arrays(self, trial: Trial, ep: str, finger: str) -> tuple[dict, int]:
         sig = trial.signal(ep, finger)

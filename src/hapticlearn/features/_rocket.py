@@ -5,11 +5,15 @@ from __future__ import annotations
 from numbers import Integral
 
 import numpy as np
+from scipy.sparse import issparse
 from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.utils import check_array
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._trialset import TrialSet
+from ..preprocessing._tactile_base import check_array3d, check_n_channels
+from ..preprocessing._tags import haptic_tags
 
 __all__ = ["RocketFeatures", "MIN_ROCKET_LENGTH"]
 
@@ -110,15 +114,18 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
         self.n_jobs = n_jobs
         self.random_state = random_state
 
+    def __sklearn_tags__(self):
+        tags = haptic_tags(super().__sklearn_tags__(), "series", two_d_array=True)  # 2-D: one channel
+        tags.non_deterministic = self.random_state is None
+        return tags
+
     def _to_array(self, X, n_timepoints=None) -> np.ndarray:
         if isinstance(X, TrialSet):
             return X.to_array(self.eps_, self.modalities_, n_timepoints=n_timepoints, align="resample")
-        X = np.asarray(X, dtype=float)
-        if X.ndim == 2:
-            X = X[:, np.newaxis, :]
-        if X.ndim != 3:
-            raise ValueError(f"expected a TrialSet or an array (n_cases, n_channels, n_timepoints), got {X.shape}")
-        return X
+        X = X if issparse(X) else np.asarray(X)
+        if X.ndim < 3:  # a univariate collection (n_cases, n_timepoints), as in aeon
+            X = check_array(X, dtype=np.float64)[:, np.newaxis, :]
+        return check_array3d(X)
 
     def fit(self, X, y=None):
         self._validate_params()
@@ -130,8 +137,6 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
         else:
             self.eps_ = self.modalities_ = None
         data = self._to_array(X, self.n_timepoints)
-        if not np.isfinite(data).all():
-            raise ValueError("input contains NaN or inf")
         self.n_timepoints_ = data.shape[2]
         self.n_features_in_ = data.shape[1]
         data = _lengthen(data, self.min_length, self.short)
@@ -143,9 +148,7 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
 
     def transform(self, X) -> np.ndarray:
         check_is_fitted(self, "rocket_")
-        data = self._to_array(X, self.n_timepoints_)
-        if data.shape[1] != self.n_features_in_:
-            raise ValueError(f"X has {data.shape[1]} channels; RocketFeatures was fitted with {self.n_features_in_}")
+        data = check_n_channels(self, self._to_array(X, self.n_timepoints_))
         if data.shape[2] != self.n_timepoints_:  # arrays of another length: resample (never cut the tail)
             data = _interpolate(data, self.n_timepoints_)
         data = _lengthen(data, self.min_length, self.short)

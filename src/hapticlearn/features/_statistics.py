@@ -7,6 +7,8 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_is_fitted
 
 from .._trialset import TrialSet
+from ..preprocessing._tactile_base import check_array3d, check_n_channels, n_channels_of
+from ..preprocessing._tags import haptic_tags
 
 __all__ = ["ChannelStatistics"]
 
@@ -52,6 +54,9 @@ class ChannelStatistics(TransformerMixin, BaseEstimator):
         self.eps = eps
         self.modalities = modalities
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
     def _blocks(self, X: TrialSet) -> list[tuple[str, str, tuple[str, ...]]]:
         eps = self.eps or X._common([t.eps for t in X], "EP")
         blocks = []
@@ -70,21 +75,10 @@ class ChannelStatistics(TransformerMixin, BaseEstimator):
                 raise ValueError("cannot fit on an empty TrialSet")
             self.blocks_ = self._blocks(X)
         else:
-            X = self._check_array(X)
+            X = check_array3d(X)
             self.blocks_ = [("", "", tuple(f"ch{i}" for i in range(X.shape[1])))]
-        self.n_features_in_ = sum(len(ch) for _, _, ch in self.blocks_)
+        self.n_features_in_ = n_channels_of(self.blocks_)
         return self
-
-    @staticmethod
-    def _check_array(X) -> np.ndarray:
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 3:
-            raise ValueError(
-                f"expected a TrialSet or an array (n_cases, n_channels, n_timepoints), got shape {X.shape}"
-            )
-        if not np.isfinite(X).all():
-            raise ValueError("input contains NaN or inf")
-        return X
 
     def transform(self, X) -> np.ndarray:
         check_is_fitted(self, "blocks_")
@@ -94,9 +88,7 @@ class ChannelStatistics(TransformerMixin, BaseEstimator):
                 row = [trial.signal(ep, mod).pick(list(chs)).data for ep, mod, chs in self.blocks_]
                 out[i] = np.concatenate([np.stack([_STATS[s](d) for s in self.stats], -1).ravel() for d in row])
             return out
-        X = self._check_array(X)
-        if X.shape[1] != self.n_features_in_:
-            raise ValueError(f"X has {X.shape[1]} channels, ChannelStatistics was fitted with {self.n_features_in_}")
+        X = check_n_channels(self, check_array3d(X))
         return np.stack([_STATS[s](X) for s in self.stats], axis=-1).reshape(len(X), -1)
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:

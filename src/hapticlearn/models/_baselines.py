@@ -20,7 +20,9 @@ from sklearn.neighbors import KNeighborsClassifier
 from sklearn.pipeline import Pipeline, make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC, LinearSVC
-from sklearn.utils.validation import check_is_fitted
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from ._multilabel import binary_classifier_tags, binary_target
 
 __all__ = ["CLASSIFIERS", "LinearSVMCV", "make_classifier", "make_rocket"]
 
@@ -75,28 +77,31 @@ class LinearSVMCV(ClassifierMixin, BaseEstimator):
         self.cv = cv
         self.random_state = random_state
 
+    def __sklearn_tags__(self):
+        tags = binary_classifier_tags(super().__sklearn_tags__())
+        tags.non_deterministic = self.random_state is None  # the inner folds are shuffled
+        return tags
+
     def fit(self, X, y, groups=None):
         from ..model_selection import fit_search, object_inner_cv
 
-        y = np.asarray(y).astype(int)
-        self.classes_ = np.unique(y)
-        if len(self.classes_) < 2:
-            raise ValueError("y has a single class; wrap in SafeBinaryClassifier for such labels")
+        X, y = validate_data(self, X, y, dtype=np.float64)
+        self.classes_, y = binary_target(y)
         cv, cv_groups = object_inner_cv(y, groups, self.cv, self.random_state)
         svm = make_pipeline(StandardScaler(), LinearSVC(class_weight="balanced", random_state=self.random_state))
         search = GridSearchCV(svm, {"linearsvc__C": list(self.C_grid)}, scoring="f1", cv=cv)
         with warnings.catch_warnings():
             for w in (ConvergenceWarning, UndefinedMetricWarning, UserWarning):
                 warnings.simplefilter("ignore", w)
-            fit_search(search, np.asarray(X, dtype=float), y, cv_groups)
+            fit_search(search, X, y, cv_groups)
         self.best_C_ = float(search.best_params_["linearsvc__C"])
         self.model_ = search.best_estimator_
         return self
 
     def decision_function(self, X) -> np.ndarray:
         check_is_fitted(self)
-        return self.model_.decision_function(np.asarray(X, dtype=float))
+        return self.model_.decision_function(validate_data(self, X, dtype=np.float64, reset=False))
 
     def predict(self, X) -> np.ndarray:
-        check_is_fitted(self)
-        return self.model_.predict(np.asarray(X, dtype=float))
+        positive = self.decision_function(X) > 0
+        return self.classes_[positive.astype(int)]

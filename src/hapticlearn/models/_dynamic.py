@@ -25,6 +25,9 @@ from sklearn.svm import LinearSVC
 from sklearn.utils.validation import check_is_fitted
 
 from ..model_selection import fit_search, object_inner_cv
+from ..preprocessing._tactile_base import check_array3d, check_n_channels
+from ..preprocessing._tags import haptic_tags
+from ._multilabel import binary_classifier_tags, binary_target
 
 __all__ = ["DynamicHMMClassifier", "HMMLikelihoods", "channel_groups_from_names"]
 
@@ -96,14 +99,11 @@ class HMMLikelihoods(TransformerMixin, BaseEstimator):
         self.n_init = n_init
         self.random_state = random_state
 
-    @staticmethod
-    def _check_x(X) -> np.ndarray:
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 3:
-            raise ValueError(f"expected a 3-D array (n_trials, n_channels, n_timepoints), got shape {X.shape}")
-        if not np.isfinite(X).all():
-            raise ValueError("X contains NaN or inf")
-        return X
+    def __sklearn_tags__(self):
+        tags = haptic_tags(super().__sklearn_tags__(), "series_array")
+        tags.non_deterministic = self.random_state is None
+        tags.target_tags.required = self.train_on == "positive"
+        return tags
 
     def _sequences(self, X: np.ndarray, g: int) -> np.ndarray:
         cols = self.groups_[g][1]
@@ -114,14 +114,16 @@ class HMMLikelihoods(TransformerMixin, BaseEstimator):
     def fit(self, X, y=None):
         from hmmlearn.hmm import CategoricalHMM
 
-        X = self._check_x(X)
+        X = check_array3d(X, trialset=False)
         if self.train_on not in ("positive", "all"):
             raise ValueError(f"train_on must be 'positive' or 'all', got {self.train_on!r}")
         if self.train_on == "positive":
             if y is None:
                 raise ValueError("train_on='positive' needs y (0/1 per trial)")
-            y = np.asarray(y)
-            train = X[y == 1]
+            _, codes = binary_target(y, allow_single=True)
+            if len(codes) != len(X):
+                raise ValueError(f"y has {len(codes)} labels for {len(X)} trials")
+            train = X[codes == 1]
             if len(train) < 2:
                 raise ValueError(f"need at least 2 positive training trials to fit the HMMs, got {len(train)}")
         else:
@@ -152,12 +154,13 @@ class HMMLikelihoods(TransformerMixin, BaseEstimator):
             )
             hmm.fit(seqs.reshape(-1, 1), lengths=[self.n_timepoints] * len(seqs))
             self.hmms_.append(hmm)
+        self.n_features_in_ = X.shape[1]
         self.n_features_out_ = len(self.groups_)
         return self
 
     def transform(self, X) -> np.ndarray:
         check_is_fitted(self)
-        X = self._check_x(X)
+        X = check_n_channels(self, check_array3d(X, trialset=False))
         out = np.empty((len(X), len(self.groups_)))
         for g in range(len(self.groups_)):
             for i, seq in enumerate(self._sequences(X, g)):
@@ -201,11 +204,14 @@ class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
         self.cv = cv
         self.random_state = random_state
 
+    def __sklearn_tags__(self):
+        tags = binary_classifier_tags(super().__sklearn_tags__(), "series_array")
+        tags.non_deterministic = self.random_state is None
+        return tags
+
     def fit(self, X, y, groups=None):
-        y = np.asarray(y).astype(int)
-        self.classes_ = np.unique(y)
-        if len(self.classes_) < 2:
-            raise ValueError("y has a single class; wrap in SafeBinaryClassifier for such labels")
+        X = check_array3d(X, trialset=False)
+        self.classes_, y = binary_target(y)
         self.hmm_ = HMMLikelihoods(
             self.channel_groups,
             n_timepoints=self.n_timepoints,
@@ -227,6 +233,7 @@ class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
             fit_search(search, F, y, cv_groups)
         self.best_C_ = float(search.best_params_["linearsvc__C"])
         self.svm_ = search.best_estimator_
+        self.n_features_in_ = X.shape[1]
         return self
 
     def _features(self, X):
@@ -239,5 +246,5 @@ class DynamicHMMClassifier(ClassifierMixin, BaseEstimator):
         return self.svm_.decision_function(self._features(X))
 
     def predict(self, X) -> np.ndarray:
-        check_is_fitted(self)
-        return self.svm_.predict(self._features(X))
+        positive = self.decision_function(X) > 0
+        return self.classes_[positive.astype(int)]

@@ -16,9 +16,10 @@ from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.ensemble import GradientBoostingClassifier
 from sklearn.exceptions import UndefinedMetricWarning
 from sklearn.model_selection import GridSearchCV
-from sklearn.utils.validation import check_is_fitted
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..model_selection import fit_search, object_inner_cv
+from ._multilabel import binary_classifier_tags, binary_target
 
 __all__ = ["DEFAULT_BOOSTING_GRID", "StaticAllEPsClassifier", "StaticBestEPClassifier", "ep_columns_from_names"]
 
@@ -47,6 +48,11 @@ def _balanced_weights(y: np.ndarray) -> np.ndarray:
 
 
 class _BoostingBase(ClassifierMixin, BaseEstimator):
+    def __sklearn_tags__(self):
+        tags = binary_classifier_tags(super().__sklearn_tags__())
+        tags.non_deterministic = self.random_state is None
+        return tags
+
     def _tune(self, X, y, groups):
         base = (
             self.estimator if self.estimator is not None else GradientBoostingClassifier(random_state=self.random_state)
@@ -61,27 +67,21 @@ class _BoostingBase(ClassifierMixin, BaseEstimator):
             fit_search(search, X, y, cv_groups, **fit_params)
         return base, search.best_params_, float(search.best_score_)
 
-    @staticmethod
-    def _check_xy(X, y):
-        X = np.asarray(X, dtype=float)
-        y = np.asarray(y)
-        if X.ndim != 2:
-            raise ValueError(f"expected a 2-D feature table (n_trials, n_features), got shape {X.shape}")
-        if y.shape != (len(X),):
-            raise ValueError(f"y must be 1-D with one 0/1 label per trial; got shape {y.shape} for {len(X)} trials")
-        if not np.isin(np.unique(y), (0, 1)).all():
-            raise ValueError("y must be 0/1 (one adjective)")
-        if not np.isfinite(X).all():
-            raise ValueError("X contains NaN or inf")
-        return X, y.astype(int)
+    def _check_xy(self, X, y):
+        """Validated ``X``, the classes (``classes_``) and ``y`` as 0/1 codes."""
+        X, y = validate_data(self, X, y, dtype=np.float64)
+        self.classes_, codes = binary_target(y)
+        return X, codes
 
     def predict(self, X) -> np.ndarray:
         check_is_fitted(self)
-        return self.model_.predict(self._select(np.asarray(X, dtype=float)))
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        return self.classes_[self.model_.predict(self._select(X))]
 
     def predict_proba(self, X) -> np.ndarray:
         check_is_fitted(self)
-        return self.model_.predict_proba(self._select(np.asarray(X, dtype=float)))
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        return self.model_.predict_proba(self._select(X))
 
     def _select(self, X):
         return X
@@ -143,18 +143,17 @@ class StaticBestEPClassifier(_BoostingBase):
         self.n_jobs = n_jobs
 
     def fit(self, X, y, groups=None):
-        X, y = self._check_xy(X, y)
         if not self.ep_columns:
             raise ValueError("ep_columns is empty")
-        self.classes_ = np.unique(y)
-        if len(self.classes_) < 2:
-            raise ValueError("y has a single class; wrap in SafeBinaryClassifier for such labels")
+        X, y = self._check_xy(X, y)
         self.validation_f1_, params = {}, {}
         base = None
         for ep, cols in self.ep_columns.items():
             cols = list(cols)
             if not cols or max(cols) >= X.shape[1]:
-                raise ValueError(f"ep_columns[{ep!r}] = {cols[:5]}... is out of range for {X.shape[1]} features")
+                raise ValueError(
+                    f"ep_columns[{ep!r}] = {cols[:5]}... is out of range for X with {X.shape[1]} feature(s)"
+                )
             base, params[ep], self.validation_f1_[ep] = self._tune(X[:, cols], y, groups)
         self.best_ep_ = max(
             self.validation_f1_, key=lambda e: (self.validation_f1_[e], -list(self.ep_columns).index(e))
@@ -193,9 +192,6 @@ class StaticAllEPsClassifier(_BoostingBase):
 
     def fit(self, X, y, groups=None):
         X, y = self._check_xy(X, y)
-        self.classes_ = np.unique(y)
-        if len(self.classes_) < 2:
-            raise ValueError("y has a single class; wrap in SafeBinaryClassifier for such labels")
         base, self.best_params_, self.validation_f1_ = self._tune(X, y, groups)
         self.model_ = clone(base).set_params(**self.best_params_).fit(X, y, **self._weights(y))
         return self

@@ -17,6 +17,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 
 from ._image_input import collect_images, stack_if_uniform, to_float, to_uint8
+from ._tags import haptic_tags
 
 __all__ = ["Greyscale", "ImageResize", "CentreCrop", "ImageAugmentation", "Blot", "rgb_to_grey"]
 
@@ -92,9 +93,8 @@ class _StatelessImageTransformer(TransformerMixin, BaseEstimator):
     """Shared plumbing: ``fit`` only checks parameters and input; ``transform`` needs no fit."""
 
     def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
+        tags = haptic_tags(super().__sklearn_tags__(), "images")
         tags.requires_fit = False
-        tags.input_tags.two_d_array = False
         return tags
 
     def fit(self, X, y=None):
@@ -287,9 +287,9 @@ class ImageAugmentation(TransformerMixin, BaseEstimator):
         self.image = image
 
     def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
+        tags = haptic_tags(super().__sklearn_tags__(), "images")
         tags.requires_fit = False
-        tags.input_tags.two_d_array = False
+        tags.non_deterministic = self.random_state is None
         return tags
 
     def _ranges(self) -> dict[str, tuple[float, float]]:
@@ -423,6 +423,11 @@ class Blot(_StatelessImageTransformer):
         self.n_circles = n_circles
         self.random_state = random_state
         self.image = image
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.non_deterministic = self.random_state is None
+        return tags
 
     def transform(self, X):
         self._validate_params()

@@ -11,7 +11,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
-from ._tactile_base import check_array3d, rebuild
+from ._tactile_base import check_array3d, check_n_channels, rebuild
+from ._tags import haptic_tags
 
 __all__ = ["SubsampleAugmenter", "subsample_augment"]
 
@@ -92,6 +93,9 @@ class SubsampleAugmenter(TransformerMixin, BaseEstimator):
         self.factor = factor
         self.n_offsets = n_offsets
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
     def _offsets(self):
         n = self.factor if self.n_offsets is None else self.n_offsets
         if n > self.factor:
@@ -101,7 +105,11 @@ class SubsampleAugmenter(TransformerMixin, BaseEstimator):
     def fit(self, X, y=None):
         self._validate_params()
         self.offsets_ = self._offsets()
-        self.n_features_in_ = 1 if isinstance(X, TrialSet) else check_array3d(X).shape[1]
+        self.on_array_ = not isinstance(X, TrialSet)
+        if self.on_array_:
+            self.n_features_in_ = check_array3d(X).shape[1]
+        else:
+            self.n_features_in_ = sum(sig.n_channels for mods in X[0].signals.values() for sig in mods.values())
         return self
 
     def fit_resample(self, X, y=None, groups=None):
@@ -114,4 +122,6 @@ class SubsampleAugmenter(TransformerMixin, BaseEstimator):
 
     def transform(self, X):
         check_is_fitted(self, "offsets_")
+        if self.on_array_ and not isinstance(X, TrialSet):
+            check_n_channels(self, check_array3d(X))
         return subsample_augment(X, factor=self.factor, offsets=[0])[0]

@@ -5,11 +5,21 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from sklearn.utils import check_array
 
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
 
-__all__ = ["rebuild", "map_signals", "check_array3d", "signal_type", "blocks_of", "SIGNAL_TYPES"]
+__all__ = [
+    "rebuild",
+    "map_signals",
+    "check_array3d",
+    "check_n_channels",
+    "n_channels_of",
+    "signal_type",
+    "blocks_of",
+    "SIGNAL_TYPES",
+]
 
 #: BioTac signal types of paper 001 (eq. 1): the 19 electrodes form one type.
 SIGNAL_TYPES = ("PAC", "PDC", "TAC", "TDC", "electrodes")
@@ -72,13 +82,30 @@ def blocks_of(X: TrialSet, eps=None, modalities=None) -> list[tuple[str, str, tu
     return out
 
 
-def check_array3d(X, name: str = "X") -> np.ndarray:
-    """A float array ``(n_cases, n_channels, n_timepoints)``, finite, or a clear error."""
-    X = np.asarray(X, dtype=float)
+def check_array3d(X, name: str = "X", *, trialset: bool = True) -> np.ndarray:
+    """A float array ``(n_cases, n_channels, n_timepoints)``, non-empty and finite, or a clear error.
+
+    scikit-learn's :func:`~sklearn.utils.check_array` words the errors for sparse, complex, non-numeric,
+    non-finite and empty input.
+    """
+    X = check_array(X, dtype=np.float64, ensure_2d=False, allow_nd=True, ensure_min_samples=1, input_name=name)
     if X.ndim != 3:
-        raise ValueError(
-            f"{name} must be a TrialSet or an array (n_cases, n_channels, n_timepoints), got shape {X.shape}"
-        )
-    if not np.isfinite(X).all():
-        raise ValueError(f"{name} contains NaN or inf")
+        what = "a TrialSet or a 3-D array" if trialset else "a 3-D array"
+        raise ValueError(f"{name} must be {what} (n_cases, n_channels, n_timepoints), got shape {X.shape}")
+    if 0 in X.shape:
+        raise ValueError(f"{name} is empty: shape {X.shape} (n_cases, n_channels, n_timepoints)")
     return X
+
+
+def check_n_channels(estimator, X: np.ndarray) -> np.ndarray:
+    """``X`` if it has the ``n_features_in_`` channels ``estimator`` was fitted with, else a ValueError."""
+    if X.shape[1] != estimator.n_features_in_:
+        raise ValueError(
+            f"X has {X.shape[1]} channels; {type(estimator).__name__} was fitted with {estimator.n_features_in_}"
+        )
+    return X
+
+
+def n_channels_of(blocks: list[tuple[str, str, tuple[str, ...]]]) -> int:
+    """Total channels of ``(ep, modality, channels)`` blocks: ``n_features_in_`` for a TrialSet."""
+    return sum(len(channels) for _, _, channels in blocks)

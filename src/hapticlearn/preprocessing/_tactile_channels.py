@@ -8,7 +8,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
-from ._tactile_base import check_array3d, map_signals, rebuild
+from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals, n_channels_of, rebuild
+from ._tags import haptic_tags
 
 __all__ = ["ForceNorm", "FingerConcatenation"]
 
@@ -33,6 +34,9 @@ class ForceNorm(TransformerMixin, BaseEstimator):
         self.name = name
         self.modality = modality
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
     def fit(self, X, y=None):
         if isinstance(X, TrialSet):
             sig = next(
@@ -44,6 +48,7 @@ class ForceNorm(TransformerMixin, BaseEstimator):
             if missing:
                 raise ValueError(f"{self.modality!r} lacks channels {missing}; it has {list(sig.ch_names)}")
             self.feature_names_in_ = np.asarray(sig.ch_names, dtype=object)
+            self.on_array_ = False
         else:
             X = check_array3d(X)
             idx = (
@@ -54,6 +59,7 @@ class ForceNorm(TransformerMixin, BaseEstimator):
             if idx is None or max(idx) >= X.shape[1]:
                 raise ValueError(f"for arrays, channels must be indices below {X.shape[1]}, got {self.channels}")
             self.feature_names_in_ = np.asarray([f"ch{i}" for i in range(X.shape[1])], dtype=object)
+            self.on_array_ = True
         self.n_features_in_ = len(self.feature_names_in_)
         return self
 
@@ -74,6 +80,8 @@ class ForceNorm(TransformerMixin, BaseEstimator):
 
             return map_signals(X, add, None, [self.modality])
         X = check_array3d(X)
+        if self.on_array_:
+            check_n_channels(self, X)
         norm = np.linalg.norm(X[:, [int(c) for c in self.channels]], axis=1, keepdims=True)
         return np.concatenate([X, norm], axis=1)
 
@@ -105,12 +113,15 @@ class FingerConcatenation(TransformerMixin, BaseEstimator):
         self.name = name
         self.keep = keep
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "trialset")
+
     def fit(self, X, y=None):
         if not isinstance(X, TrialSet):
             raise TypeError("FingerConcatenation needs a TrialSet; for arrays use numpy.concatenate(axis=1)")
         if len(self.fingers) < 2:
             raise ValueError("give at least two fingers to concatenate")
-        self.n_features_in_ = len(self.fingers)
+        self.n_features_in_ = n_channels_of(blocks_of(X, None, list(self.fingers)))
         return self
 
     def transform(self, X):

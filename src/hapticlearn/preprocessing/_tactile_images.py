@@ -11,6 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trialset import TrialSet
 from ._tactile_resample import resample_signal, subsample_to
+from ._tags import haptic_tags
 
 __all__ = ["HapticImage", "HAPTIC_IMAGE_LAYOUTS", "haptic_image_pipeline"]
 
@@ -80,8 +81,13 @@ class HapticImage(TransformerMixin, BaseEstimator):
         self.n_timepoints = n_timepoints
         self.resample = resample
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "trialset")
+
     def fit(self, X, y=None):
         self._validate_params()
+        if not isinstance(X, TrialSet):
+            raise TypeError(f"HapticImage needs a TrialSet, got {type(X).__name__}")
         if self.layout == "custom":
             if not self.rows or self.n_timepoints is None:
                 raise ValueError("layout='custom' needs rows and n_timepoints")
@@ -94,8 +100,6 @@ class HapticImage(TransformerMixin, BaseEstimator):
             [f"{ep}__{self.finger + ('_pac' if r == 'PAC' else '')}__{r}" for ep in self.eps for r in rows],
             dtype=object,
         )
-        if not isinstance(X, TrialSet):
-            raise TypeError(f"HapticImage needs a TrialSet, got {type(X).__name__}")
         self.n_features_in_ = len(self.row_names_)
         return self
 

@@ -12,7 +12,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import check_array3d, map_signals
+from ._tactile_base import check_array3d, check_n_channels, map_signals
+from ._tags import haptic_tags
 
 __all__ = ["unroll_pac", "PACDownsampler", "PACStableCrop"]
 
@@ -38,7 +39,32 @@ def _is_pac(mod: str, sig: Signal) -> bool:
     return mod.endswith("_pac") or sig.ch_names == ("PAC",)
 
 
-class PACDownsampler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+class _PACTransformer(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+    """Shared plumbing: ``n_features_in_`` of arrays (PAC channels) or of a TrialSet's PAC blocks."""
+
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
+    def _fit_input(self, X) -> None:
+        if isinstance(X, TrialSet):
+            self.on_array_ = False
+            first = X[0]
+            self.n_features_in_ = sum(
+                sig.n_channels
+                for ep in first.eps
+                for mod, sig in first.signals[ep].items()
+                if (mod in self.modalities if self.modalities is not None else _is_pac(mod, sig))
+            )
+        else:
+            self.on_array_ = True
+            self.n_features_in_ = check_array3d(X).shape[1]
+
+    def _check_array(self, X) -> np.ndarray:
+        X = check_array3d(X)
+        return check_n_channels(self, X) if self.on_array_ else X
+
+
+class PACDownsampler(_PACTransformer):
     """Bring PAC from 2200 Hz to the 100 Hz frame rate (papers 000 and 001 do so before stacking channels).
 
     Parameters
@@ -70,7 +96,7 @@ class PACDownsampler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
     def fit(self, X, y=None):
         self._validate_params()
-        self.n_features_in_ = check_array3d(X).shape[1] if not isinstance(X, TrialSet) else 1
+        self._fit_input(X)
         return self
 
     def _factor(self, sfreq: float) -> int:
@@ -102,10 +128,10 @@ class PACDownsampler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
                 )
 
             return map_signals(X, down, None, self.modalities)
-        return self._down(check_array3d(X), self._factor(self.source_sfreq))
+        return self._down(self._check_array(X), self._factor(self.source_sfreq))
 
 
-class PACStableCrop(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+class PACStableCrop(_PACTransformer):
     """Keep the stable-vibration middle of PAC, dropping the noisy start and end (paper 001, Figure 5).
 
     Parameters
@@ -136,7 +162,7 @@ class PACStableCrop(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         self._validate_params()
         if self.start + self.end >= 1:
             raise ValueError(f"start + end must be < 1, got {self.start} + {self.end}")
-        self.n_features_in_ = check_array3d(X).shape[1] if not isinstance(X, TrialSet) else 1
+        self._fit_input(X)
         return self
 
     def _slice(self, n: int, what: str) -> slice:
@@ -156,5 +182,5 @@ class PACStableCrop(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
                 return Signal(sig.data[:, s], sig.sfreq, sig.ch_names, sig.units, sig.sensor)
 
             return map_signals(X, crop, None, self.modalities)
-        X = check_array3d(X)
+        X = self._check_array(X)
         return X[:, :, self._slice(X.shape[2], "X")]

@@ -11,7 +11,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import blocks_of, check_array3d, map_signals
+from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals
+from ._tags import haptic_tags
 
 __all__ = ["ElectrodePCA"]
 
@@ -65,6 +66,9 @@ class ElectrodePCA(TransformerMixin, BaseEstimator):
         self.per_ep = per_ep
         self.modalities = modalities
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
     def _key(self, ep, mod):
         return f"{ep}/{mod}" if self.per_ep else f"*/{mod}"
 
@@ -83,7 +87,7 @@ class ElectrodePCA(TransformerMixin, BaseEstimator):
             X = check_array3d(X)
             self.blocks_ = None
             frames["array"] = [case.T for case in X]
-        self.n_features_in_ = 19 if self.blocks_ is not None else X.shape[1]
+        self.n_features_in_ = len(ELECTRODES) * len(self.blocks_) if self.blocks_ is not None else X.shape[1]
         self.mean_, self.components_, self.explained_variance_ratio_ = {}, {}, {}
         for key, chunks in frames.items():
             data = np.concatenate(chunks)
@@ -119,9 +123,7 @@ class ElectrodePCA(TransformerMixin, BaseEstimator):
                 )
 
             return map_signals(X, project, None, sorted({m for _, m, _ in self.blocks_}))
-        X = check_array3d(X)
-        if X.shape[1] != self.n_features_in_:
-            raise ValueError(f"X has {X.shape[1]} channels; ElectrodePCA was fitted with {self.n_features_in_}")
+        X = check_n_channels(self, check_array3d(X))
         return np.einsum("kc,nct->nkt", self.components_["array"], X - self.mean_["array"][None, :, None])
 
     def get_feature_names_out(self, input_features=None):

@@ -12,7 +12,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import blocks_of, check_array3d, map_signals
+from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals, n_channels_of
+from ._tags import haptic_tags
 
 __all__ = ["resample_signal", "FixedLengthResampler", "TrimCompress", "subsample_to"]
 
@@ -83,9 +84,17 @@ class FixedLengthResampler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator
         self.eps = eps
         self.modalities = modalities
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
     def fit(self, X, y=None):
         self._validate_params()
-        self.n_features_in_ = check_array3d(X).shape[1] if not isinstance(X, TrialSet) else 1
+        if isinstance(X, TrialSet):
+            self.blocks_ = blocks_of(X, self.eps, self.modalities)
+            self.n_features_in_ = n_channels_of(self.blocks_)
+        else:
+            self.blocks_ = None
+            self.n_features_in_ = check_array3d(X).shape[1]
         return self
 
     def transform(self, X):
@@ -99,7 +108,10 @@ class FixedLengthResampler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator
                 )
 
             return map_signals(X, res, self.eps, self.modalities)
-        return resample_signal(check_array3d(X), n, self.kind)
+        X = check_array3d(X)
+        if self.blocks_ is None:
+            check_n_channels(self, X)
+        return resample_signal(X, n, self.kind)
 
 
 class TrimCompress(TransformerMixin, BaseEstimator):
@@ -138,6 +150,9 @@ class TrimCompress(TransformerMixin, BaseEstimator):
         self.pac_crop = pac_crop
         self.eps = eps
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "trialset")
+
     def fit(self, X, y=None):
         self._validate_params()
         if not isinstance(X, TrialSet):
@@ -151,7 +166,7 @@ class TrimCompress(TransformerMixin, BaseEstimator):
             self.lengths_[ep] = min(self.lengths_.get(ep, n), n)
         if self.n_timepoints is not None and any(v < self.n_timepoints for v in self.lengths_.values()):
             raise ValueError(f"shortest EP lengths {self.lengths_} are below n_timepoints={self.n_timepoints}")
-        self.n_features_in_ = 1
+        self.n_features_in_ = n_channels_of(self.blocks_)
         return self
 
     def transform(self, X):

@@ -11,7 +11,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import blocks_of, check_array3d, map_signals, signal_type
+from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals, n_channels_of, signal_type
+from ._tags import haptic_tags
 
 __all__ = ["BaselineZeroing", "SignalStandardScaler", "SignalMinMaxScaler"]
 
@@ -47,12 +48,16 @@ class BaselineZeroing(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
         self.eps = eps
         self.modalities = modalities
 
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
+
     def fit(self, X, y=None):
         self._validate_params()
         if isinstance(X, TrialSet):
             self.blocks_ = blocks_of(X, self.eps, self.modalities)
-            self.n_features_in_ = sum(len(c) for _, _, c in self.blocks_)
+            self.n_features_in_ = n_channels_of(self.blocks_)
         else:
+            self.blocks_ = None
             self.n_features_in_ = check_array3d(X).shape[1]
         return self
 
@@ -69,11 +74,16 @@ class BaselineZeroing(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
             return map_signals(X, zero, self.eps, self.modalities)
         X = check_array3d(X)
+        if self.blocks_ is None:
+            check_n_channels(self, X)
         return X - X[:, :, :k].mean(axis=2, keepdims=True)
 
 
 class _TrainStatsScaler(TransformerMixin, BaseEstimator):
     """Common machinery: statistics per key, pooled over all training trials and samples."""
+
+    def __sklearn_tags__(self):
+        return haptic_tags(super().__sklearn_tags__(), "series")
 
     def _keys(self, ep: str, mod: str, channels) -> list[str]:
         if self.per == "channel":
@@ -94,7 +104,7 @@ class _TrainStatsScaler(TransformerMixin, BaseEstimator):
                     data = trial.signal(ep, mod).data
                     for key, row in zip(self._keys(ep, mod, chs), data):
                         acc.setdefault(key, []).append(row)
-            self.n_features_in_ = sum(len(c) for _, _, c in self.blocks_)
+            self.n_features_in_ = n_channels_of(self.blocks_)
         else:
             X = check_array3d(X)
             self.blocks_ = None
@@ -126,11 +136,7 @@ class _TrainStatsScaler(TransformerMixin, BaseEstimator):
             eps = sorted({b[0] for b in self.blocks_})
             mods = sorted({b[1] for b in self.blocks_})
             return map_signals(X, scale, eps, mods)
-        X = check_array3d(X)
-        if X.shape[1] != self.n_features_in_:
-            raise ValueError(
-                f"X has {X.shape[1]} channels; {type(self).__name__} was fitted with {self.n_features_in_}"
-            )
+        X = check_n_channels(self, check_array3d(X))
         keys = [f"ch{c}" if self.per == "channel" else "all" for c in range(X.shape[1])]
         return np.stack([self._apply(case, keys) for case in X])
 
