@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import inspect
-import json
 from pathlib import Path
 from typing import Annotated
 
@@ -45,13 +44,31 @@ def register(app: typer.Typer) -> None:
             fail(str(err.args[0]))
         options = _parse_options(option or [], rep.options(), name)
         try:
-            results = rep.run(out, data=data, fast=fast, seed=seed, **options)
+            rep.run(out, data=data, fast=fast, seed=seed, **options)
         except (FileNotFoundError, FileExistsError, ValueError) as err:
             fail(str(err))
-        summary = results.get("summary")
-        if summary is not None:
-            console.print(json.dumps(summary, indent=2, default=str))
+        _print_headlines(out)
         console.print(f"results written to {out / 'results.json'}")
+
+
+def _print_headlines(out: Path) -> None:
+    """One line per task and pipeline of every Results folder under ``out``: the headline metrics, with flags."""
+    from rich.table import Table
+
+    from ..evaluation import Results
+
+    for folder in sorted({p.parent for p in out.rglob("results.csv")}):
+        results = Results.load(folder)
+        summary = results.summary(ci=False)
+        summary = summary[summary["label"] == ""]
+        title = f"{results.record['task']['name']} ({results.record['task']['data']} data): "
+        title += results.record["protocol"]["description"]
+        table = Table("pipeline", "metric", "mean ± std over folds", "flags", title=title)
+        for r in summary.itertuples():
+            flags = ", ".join(f for f, on in (("leaky", r.leaky), ("objects straddle", r.object_overlap)) if on)
+            std = "" if r.std != r.std else f" ± {r.std:.3f}"  # NaN: a single fold
+            table.add_row(r.pipeline, r.metric, f"{r.mean:.3f}{std}", flags)
+        console.print(table)
 
 
 def _parse_options(pairs: list[str], allowed: dict[str, inspect.Parameter], name: str) -> dict:

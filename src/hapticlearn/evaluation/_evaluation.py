@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import zlib
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -88,6 +89,11 @@ def _chosen(estimator, depth: int = 0) -> dict[str, Any]:
                 if sub:
                     out[name] = sub
     return out
+
+
+def _fold_seed(seed: int, scope: str, k: int) -> int:
+    """A seed of its own for fold ``k`` of ``scope``, derived from the run's seed (same run, same seeds)."""
+    return int(np.random.SeedSequence([seed, zlib.crc32(scope.encode()), k]).generate_state(1)[0])
 
 
 def _config_hash(*parts: Any) -> str:
@@ -278,7 +284,10 @@ class Evaluation:
                     logger.info("%s fold %d%s: finished earlier, reusing %s", name, k, f" [{scope}]" * bool(scope),
                                 path)
                     return done
-        fitted = _fit(clone(estimator), take(inputs, train), y[train], data.groups[train])
+        estimator = clone(estimator)
+        if name == "chance":  # a fresh draw of guesses in every fold, not one draw repeated
+            estimator.set_params(random_state=_fold_seed(self.random_state, scope, k))
+        fitted = _fit(estimator, take(inputs, train), y[train], data.groups[train])
         pred = np.asarray(fitted.predict(take(inputs, test)))
         n_copies = int(getattr(fitted, "n_copies_", 1))  # test-time copies of every trial, copy-major
         y_true, objects = y[test], data.groups[test]

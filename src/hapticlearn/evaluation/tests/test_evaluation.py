@@ -183,3 +183,14 @@ def test_every_real_corpus_and_simulated_preset_has_a_task():
     assert {f"sim:{p}" for p in PRESETS} <= tasks
     assert {get_task(n).data for n in list_tasks("simulated")} == {"simulated"}
     assert not get_task("slide20/material").objects_held_out
+
+
+def test_chance_draws_afresh_in_every_fold():
+    groups = np.repeat([f"o{i}" for i in range(20)], 5)
+    data = _tiny(np.repeat(np.arange(20) % 4, 5), groups)
+    task = Task("tiny-chance", dataset="demo", target="t", data="simulated")
+    res = Evaluation(task, protocol=ObjectGroupKFold(5, random_state=0), data=data).run({"spy": _Spy()})
+    preds = [tuple(e["y_pred"]) for e in res.folds if e["pipeline"] == "chance"]
+    assert len(set(preds)) == 5  # equal-size test folds, yet five different guesses
+    again = Evaluation(task, protocol=ObjectGroupKFold(5, random_state=0), data=data).run({"spy": _Spy()})
+    assert preds == [tuple(e["y_pred"]) for e in again.folds if e["pipeline"] == "chance"]
