@@ -46,7 +46,7 @@ def test_counts_manifest_and_disjointness(fast_run, task, n_folds, n_test, n_tra
     for fold in results.manifest:
         assert (fold["n_test"], fold["n_train"]) == (n_test, n_train)
         assert all("+" in t for t in fold["test_trials"])  # only cases are tested
-        recordings = {part for t in fold["test_trials"] for part in t.split("+")}
+        recordings = set("+".join(fold["test_trials"]).split("+"))  # the photo and touches of every test case
         assert not recordings & set(fold["train_trials"])  # no photo or touch of a test case trains
         if task == "class":
             assert not set(fold["train_objects"]) & set(fold["test_objects"]) and not fold["straddling_objects"]
