@@ -156,9 +156,11 @@ def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> TorchClassifier
         raise ValueError("not a hapticlearn torch model (config.json lacks format 'hapticlearn-torch-model')")
     if int(config.get("format_version", 0)) > FORMAT_VERSION:
         raise ValueError(f"model format version {config['format_version']} is newer than this hapticlearn reads")
-    name, network = config["estimator"], config["module"]
+    name = config["estimator"]
     if name not in ESTIMATORS:
         raise ValueError(f"unknown estimator {name!r} in config; known: {sorted(ESTIMATORS)}")
+    # format 1 (before the one engine) named only the preset, whose network is fixed
+    network = config.get("module", getattr(ESTIMATORS[name], "network", TorchClassifier).__name__)
     if network not in NETWORKS:
         raise ValueError(f"unknown network {network!r} in config; known: {sorted(NETWORKS)}")
     est = ESTIMATORS[name](module=NETWORKS[network], **_decode_params(config["params"]))

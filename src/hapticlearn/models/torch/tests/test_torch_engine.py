@@ -229,3 +229,23 @@ def test_engine_refuses_what_it_does_not_do():
         est.partial_fit(X, y)
     with pytest.raises(ValueError, match="lr_policy"):
         TactileCNNClassifier(**TINY_TACTILE, **COMMON, lr_policy="step").fit(X, y)
+
+
+def test_a_model_saved_before_the_one_engine_still_loads(tmp_path):
+    """Format 1 named only the preset, with the network's parameters under their short names."""
+    import json
+
+    from hapticlearn.models.torch import load_model, save_model
+
+    X, y, _ = _series((8, 12))
+    est = NicoMLPClassifier(n_units=(8, 8), channels="tactile", max_epochs=1, validation_fraction=0, random_state=0)
+    save_model(est.fit(X, y), tmp_path / "m")
+    config = json.loads((tmp_path / "m" / "config.json").read_text())
+    assert config["module"] == "NicoMLP" and config["format_version"] == 2
+    del config["module"]
+    config["format_version"] = 1
+    config["params"] = {k.removeprefix("module__"): v for k, v in config["params"].items()} | {"device": "auto"}
+    (tmp_path / "m" / "config.json").write_text(json.dumps(config))
+    loaded = load_model(tmp_path / "m")
+    assert type(loaded) is NicoMLPClassifier and loaded.module__channels == "tactile"
+    np.testing.assert_array_equal(loaded.decision_function(X), est.decision_function(X))
