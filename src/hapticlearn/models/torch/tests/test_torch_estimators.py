@@ -200,7 +200,8 @@ def test_saved_model_has_config_classes_preprocessing_versions_and_no_pickle(tmp
 
 def test_models_package_does_not_import_torch():
     code = (
-        "import sys, hapticlearn.models, hapticlearn.reproductions.kerzel2019, hapticlearn.reproductions.mmm, "
+        "import sys, hapticlearn.models, hapticlearn.fusion, hapticlearn.reproductions.kerzel2019, "
+        "hapticlearn.reproductions.mmm, "
         "hapticlearn.reproductions.haptic_images, hapticlearn.cli._neural; "
         "assert 'torch' not in sys.modules, 'torch was imported'"
     )
