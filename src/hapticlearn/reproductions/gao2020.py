@@ -32,6 +32,9 @@ DATASET = "biotac-slide-20mat"
 N_TIMEPOINTS = 200
 #: The two tasks, by the sub-folder of ``out_dir`` that holds each one's :class:`Results`.
 TASKS = {"material": "slide20/material", "roughness": "slide20/roughness"}
+#: Accuracy only: a leave-one-material-out fold holds one class, so per-fold F1 says nothing, and the mean over folds
+#: of a per-class F1 is not what its CI over pooled test objects measures; fold-mean and pooled accuracy agree.
+SCORING = ("accuracy",)
 
 #: Published figures set beside ours. None: the paper's text is not in this project's sources (the dataset's
 #: PROVENANCE.md names the paper, "Supervised Autoencoder Joint Learning on Heterogeneous Tactile Sensory Data",
@@ -46,21 +49,13 @@ NOTE = (
 )
 
 
-def data_home(data: str | Path | None) -> Path | None:
-    """The data home from ``data``: the dataset folder itself or the folder holding it (None: the default)."""
-    if data is None:
-        return None
-    data = Path(data)
-    return data.parent if data.name == DATASET else data
-
-
 def _load(data: str | Path | None, fast: bool):
-    """The slides of every material (trials 1-8 in fast mode), through the task's dataset loader."""
-    return get_task(TASKS["material"]).load_trials(data_home(data), trials=range(1, 9) if fast else None)
+    """The slides of every material (trials 1-8 in fast mode) from the data home ``data`` (default: the env's)."""
+    return get_task(TASKS["material"]).load_trials(data, trials=range(1, 9) if fast else None)
 
 
-def headline(results: Results) -> dict[str, dict[str, float]]:
-    """``{pipeline: {metric: mean, metric_ci: [low, high]}}`` over all labels, from ``results.summary()``."""
+def headline(results: Results) -> dict[str, dict[str, Any]]:
+    """``{pipeline: {metric: mean, metric_ci95: [low, high], leaky, object_overlap}}`` over all labels (summary)."""
     out: dict[str, dict[str, Any]] = {}
     for row in results.summary().query("label == ''").itertuples():
         entry = out.setdefault(row.pipeline, {"leaky": bool(row.leaky), "object_overlap": bool(row.object_overlap)})
@@ -76,7 +71,10 @@ def headline(results: Results) -> dict[str, dict[str, float]]:
     default_data=DATASET,
 )
 def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0) -> dict[str, Any]:
-    """Both tasks through :class:`Evaluation`, each one's :class:`Results` in ``out_dir/<task>/``; ``results.json``."""
+    """Both tasks through :class:`Evaluation`, each one's :class:`Results` in ``out_dir/<task>/``; ``results.json``.
+
+    ``data`` is the data home (default ``$HAPTICLEARN_DATA``).
+    """
     out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     trials = _load(data, fast)
     X = {
@@ -95,7 +93,7 @@ def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = Fal
     out: dict[str, Any] = {**run_record(config, seed), "published": PUBLISHED, "note": NOTE, "tasks": {}}
     for folder, name in TASKS.items():
         task = get_task(name)
-        evaluation = Evaluation(task, protocols[folder], out=out_dir / folder, random_state=seed,
+        evaluation = Evaluation(task, protocols[folder], SCORING, out=out_dir / folder, random_state=seed,
                                 data=task.from_trials(trials))
         results = evaluation.run(pipelines, X=X)
         out["tasks"][folder] = {"task": name, "folder": folder, "protocol": results.record["protocol"],

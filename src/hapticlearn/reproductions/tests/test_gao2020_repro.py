@@ -64,7 +64,7 @@ def test_material_is_within_sample_and_flagged(fast_run, fast_trials):
     assert res.record["task"]["name"] == "slide20/material" and res.record["task"]["data"] == "real"
     assert res.record["protocol"]["name"] == "WithinObjectTrialSplit" and res.record["protocol"]["object_overlap"]
     assert res.frame["object_overlap"].all() and not res.frame["leaky"].any()
-    assert set(res.frame["pipeline"]) == PIPELINES
+    assert set(res.frame["pipeline"]) == PIPELINES and set(res.frame["metric"]) == set(gao.SCORING)
     (fold,) = res.manifest  # fast mode: one repeat of the 1:4 split
     assert len(fold["straddling_objects"]) == N_MATERIALS  # every material on both sides, by design
     assert fold["n_test"] == 2 * N_MATERIALS and fold["n_train"] == N_TRIALS - 2 * N_MATERIALS
