@@ -8,7 +8,6 @@ MiniRocket/MultiRocket (:class:`RocketFeatures`). Optical-tactile and visual: Ze
 from ._bovw import BagOfVisualWords
 from ._color import ColourHistogram
 from ._phac_static import PENN_STATIC_NAMES, PHACStaticFeatures, penn_static_features
-from ._pretrained import EfficientNetEmbedding
 from ._rocket import RocketFeatures
 from ._statistics import ChannelStatistics
 from ._zernike import ZernikeMoments, zernike_pca
@@ -17,7 +16,6 @@ __all__ = [
     "BagOfVisualWords",
     "ChannelStatistics",
     "ColourHistogram",
-    "EfficientNetEmbedding",
     "PENN_STATIC_NAMES",
     "PHACStaticFeatures",
     "RocketFeatures",

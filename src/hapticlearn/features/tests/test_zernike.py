@@ -207,7 +207,6 @@ def test_vt60_touches_zernike_pca_recognises_classes(shared_datasets):
         ("ZernikeMoments", {"degree": -1}),
         ("ColourHistogram", {"colour_space": "lab"}),
         ("BagOfVisualWords", {"descriptor": "surf"}),
-        ("EfficientNetEmbedding", {"pooling": "median"}),
     ],
 )
 def test_vision_feature_estimator_contract(name, bad):

@@ -6,6 +6,7 @@ Nothing outside this subpackage imports torch; ``import hapticlearn.models.torch
 """
 
 from ._efficientnet import EfficientNetLite0, load_efficientnet_lite0
+from ._efficientnet_embedding import EfficientNetEmbedding
 from ._engine import InvLR, MultiHeadLoss, TorchClassifier, TorchPreset, count_parameters, resolve_device
 from ._export import ESTIMATORS, NETWORKS, OnnxModel, export_onnx, load_model, save_model
 from ._fusion_nets import DeepFusionNet
@@ -50,6 +51,7 @@ __all__ = [
     "TactileCNNClassifier",
     "EfficientNetLite0",
     "load_efficientnet_lite0",
+    "EfficientNetEmbedding",
     "SmallVisualCNN",
     "VisualClassifier",
     "VisualNet",
