@@ -201,11 +201,17 @@ def _image_data():
     return rng.uniform(0, 1, size=(6, 8, 10, 3)).astype(np.float32), np.tile([0, 1], 3)
 
 
-def _data(estimator):
+_DATA = {"array": _series_data, "trialset": _trialset_data, "images": _image_data}
+
+
+def _input_kinds(estimator) -> list[str]:
+    """The inputs an estimator's tags say it takes, as keys of ``_DATA``."""
     tags = get_tags(estimator).input_tags
     if tags.images:
-        return _image_data()
-    return _trialset_data() if tags.multimodal else _series_data()
+        return ["images"]
+    if tags.multimodal:
+        return ["trialset"]
+    return ["array", "trialset"] if tags.trialset else ["array"]
 
 
 def _output(estimator, X):
@@ -275,11 +281,16 @@ def check_rejects_bad_input(estimator, X, y):
 
 
 def check_feature_names_out(estimator, X, y):
-    """One name per output column (or channel); for TrialSet output, one per channel read."""
+    """One name per output column (or channel); for TrialSet output, distinct ``ep__modality__channel`` of it."""
     out = _output(estimator.fit(X, y), X)
     names = estimator.get_feature_names_out()
-    width = estimator.n_features_in_ if isinstance(out, TrialSet) else np.asarray(out).shape[1]
-    assert names.dtype == object and len(names) == width
+    assert names.dtype == object
+    if isinstance(out, TrialSet):
+        signals = out[0].signals
+        channels = {f"{ep}__{m}__{c}" for ep in signals for m, sig in signals[ep].items() for c in sig.ch_names}
+        assert len(set(names)) == len(names) and set(names) <= channels
+    else:
+        assert len(names) == np.asarray(out).shape[1]
 
 
 CONTRACT_CHECKS = [
@@ -289,32 +300,34 @@ CONTRACT_CHECKS = [
     check_rows_do_not_interact,
 ]
 
-#: (estimator, check) pairs that do not apply, with the reason.
+#: (estimator, input or check) pairs that do not apply, with the reason.
 NOT_APPLICABLE = {
     ("Blot", "check_rows_do_not_interact"): "the images of one call draw their blots from one seeded stream, in order",
+    ("ForceNorm", "trialset"): "the instance checked names its channels by index, as arrays need",
 }
 
 
 def _contract_cases():
     for est in NON_TABLE:
-        tags = get_tags(est).input_tags
-        checks = list(CONTRACT_CHECKS)
-        if not tags.images:
-            checks.append(check_n_features_in)
-        if not (tags.images or tags.multimodal):
-            checks.append(check_rejects_bad_input)
-        if hasattr(est, "get_feature_names_out"):
-            checks.append(check_feature_names_out)
-        for check in checks:
-            reason = NOT_APPLICABLE.get((type(est).__name__, check.__name__))
-            marks = [pytest.mark.skip(reason=reason)] if reason else []
-            yield pytest.param(est, check, id=f"{type(est).__name__}-{check.__name__}", marks=marks)
+        for kind in _input_kinds(est):
+            checks = list(CONTRACT_CHECKS)
+            if kind != "images":
+                checks.append(check_n_features_in)
+            if kind == "array":
+                checks.append(check_rejects_bad_input)
+            if hasattr(est, "get_feature_names_out"):
+                checks.append(check_feature_names_out)
+            name = type(est).__name__
+            for check in checks:
+                reason = NOT_APPLICABLE.get((name, kind)) or NOT_APPLICABLE.get((name, check.__name__))
+                marks = [pytest.mark.skip(reason=reason)] if reason else []
+                yield pytest.param(est, kind, check, id=f"{name}-{kind}-{check.__name__}", marks=marks)
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning", "ignore::sklearn.exceptions.ConvergenceWarning")
-@pytest.mark.parametrize(("estimator", "check"), list(_contract_cases()))
-def test_contract_on_own_input(estimator, check):
-    X, y = _data(estimator)
+@pytest.mark.parametrize(("estimator", "kind", "check"), list(_contract_cases()))
+def test_contract_on_own_input(estimator, kind, check):
+    X, y = _DATA[kind]()
     check(clone(estimator), X, y)
 
 

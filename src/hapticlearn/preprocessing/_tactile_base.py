@@ -5,7 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from sklearn.base import OneToOneFeatureMixin
 from sklearn.utils import check_array
+from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
@@ -16,6 +18,8 @@ __all__ = [
     "check_array3d",
     "check_n_channels",
     "n_channels_of",
+    "block_names",
+    "BlockNamesMixin",
     "signal_type",
     "blocks_of",
     "SIGNAL_TYPES",
@@ -109,3 +113,18 @@ def check_n_channels(estimator, X: np.ndarray) -> np.ndarray:
 def n_channels_of(blocks: list[tuple[str, str, tuple[str, ...]]]) -> int:
     """Total channels of ``(ep, modality, channels)`` blocks: ``n_features_in_`` for a TrialSet."""
     return sum(len(channels) for _, _, channels in blocks)
+
+
+def block_names(blocks: list[tuple[str, str, tuple[str, ...]]]) -> np.ndarray:
+    """``ep__modality__channel`` of every channel of ``blocks``."""
+    return np.asarray([f"{ep}__{mod}__{c}" for ep, mod, channels in blocks for c in channels], dtype=object)
+
+
+class BlockNamesMixin(OneToOneFeatureMixin):
+    """Feature names of a channel-wise transformer: the fitted ``blocks_`` for a TrialSet, ``x0``… for arrays."""
+
+    def get_feature_names_out(self, input_features=None) -> np.ndarray:
+        check_is_fitted(self, "n_features_in_")
+        if self.blocks_ is None:
+            return super().get_feature_names_out(input_features)
+        return block_names(self.blocks_)

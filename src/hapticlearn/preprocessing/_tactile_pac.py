@@ -6,13 +6,13 @@ from numbers import Integral, Real
 
 import numpy as np
 import scipy.signal
-from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
+from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import check_array3d, check_n_channels, map_signals
+from ._tactile_base import BlockNamesMixin, check_array3d, check_n_channels, map_signals, n_channels_of
 from ._tags import haptic_tags
 
 __all__ = ["unroll_pac", "PACDownsampler", "PACStableCrop"]
@@ -39,7 +39,7 @@ def _is_pac(mod: str, sig: Signal) -> bool:
     return mod.endswith("_pac") or sig.ch_names == ("PAC",)
 
 
-class _PACTransformer(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+class _PACTransformer(BlockNamesMixin, TransformerMixin, BaseEstimator):
     """Shared plumbing: ``n_features_in_`` of arrays (PAC channels) or of a TrialSet's PAC blocks."""
 
     def __sklearn_tags__(self):
@@ -47,21 +47,21 @@ class _PACTransformer(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
 
     def _fit_input(self, X) -> None:
         if isinstance(X, TrialSet):
-            self.on_array_ = False
             first = X[0]
-            self.n_features_in_ = sum(
-                sig.n_channels
+            self.blocks_ = [
+                (ep, mod, sig.ch_names)
                 for ep in first.eps
                 for mod, sig in first.signals[ep].items()
                 if (mod in self.modalities if self.modalities is not None else _is_pac(mod, sig))
-            )
+            ]
+            self.n_features_in_ = n_channels_of(self.blocks_)
         else:
-            self.on_array_ = True
+            self.blocks_ = None
             self.n_features_in_ = check_array3d(X).shape[1]
 
     def _check_array(self, X) -> np.ndarray:
         X = check_array3d(X)
-        return check_n_channels(self, X) if self.on_array_ else X
+        return check_n_channels(self, X) if self.blocks_ is None else X
 
 
 class PACDownsampler(_PACTransformer):

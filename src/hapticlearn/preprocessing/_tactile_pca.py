@@ -11,7 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals
+from ._tactile_base import block_names, blocks_of, check_array3d, check_n_channels, map_signals
 from ._tags import haptic_tags
 
 __all__ = ["ElectrodePCA"]
@@ -127,5 +127,9 @@ class ElectrodePCA(TransformerMixin, BaseEstimator):
         return np.einsum("kc,nct->nkt", self.components_["array"], X - self.mean_["array"][None, :, None])
 
     def get_feature_names_out(self, input_features=None):
+        """``PC1``… for arrays; for a TrialSet, ``ep__modality__channel`` of the blocks' channels after the PCA."""
         check_is_fitted(self, "components_")
-        return np.asarray([f"PC{i + 1}" for i in range(self.n_components)], dtype=object)
+        pcs = tuple(f"PC{i + 1}" for i in range(self.n_components))
+        if self.blocks_ is None:
+            return np.asarray(pcs, dtype=object)
+        return block_names([(ep, m, tuple(c for c in chs if c not in ELECTRODES) + pcs) for ep, m, chs in self.blocks_])

@@ -6,13 +6,21 @@ from numbers import Integral
 
 import numpy as np
 import scipy.interpolate
-from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
+from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals, n_channels_of
+from ._tactile_base import (
+    BlockNamesMixin,
+    block_names,
+    blocks_of,
+    check_array3d,
+    check_n_channels,
+    map_signals,
+    n_channels_of,
+)
 from ._tags import haptic_tags
 
 __all__ = ["resample_signal", "FixedLengthResampler", "TrimCompress", "subsample_to"]
@@ -56,7 +64,7 @@ def subsample_to(data: np.ndarray, n_timepoints: int, offset: int = 0) -> np.nda
     return data[..., offset + step * np.arange(n_timepoints)]
 
 
-class FixedLengthResampler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+class FixedLengthResampler(BlockNamesMixin, TransformerMixin, BaseEstimator):
     """Resample every (EP, modality) signal to ``n_timepoints`` samples over its own duration.
 
     Parameters
@@ -199,4 +207,4 @@ class TrimCompress(TransformerMixin, BaseEstimator):
 
     def get_feature_names_out(self, input_features=None):
         check_is_fitted(self, "lengths_")
-        return np.asarray([f"{ep}__{m}__{c}" for ep, m, chs in self.blocks_ for c in chs], dtype=object)
+        return block_names(self.blocks_)

@@ -5,19 +5,28 @@ from __future__ import annotations
 from numbers import Integral
 
 import numpy as np
-from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
+from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
 from .._trial import Signal
 from .._trialset import TrialSet
-from ._tactile_base import blocks_of, check_array3d, check_n_channels, map_signals, n_channels_of, signal_type
+from ._tactile_base import (
+    BlockNamesMixin,
+    block_names,
+    blocks_of,
+    check_array3d,
+    check_n_channels,
+    map_signals,
+    n_channels_of,
+    signal_type,
+)
 from ._tags import haptic_tags
 
 __all__ = ["BaselineZeroing", "SignalStandardScaler", "SignalMinMaxScaler"]
 
 
-class BaselineZeroing(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+class BaselineZeroing(BlockNamesMixin, TransformerMixin, BaseEstimator):
     """Subtract from every channel the mean of its first ``n_samples`` samples (per trial and EP).
 
     The tare of papers 001/004: a BioTac reads thousands of counts at rest, so each recording is
@@ -144,7 +153,7 @@ class _TrainStatsScaler(TransformerMixin, BaseEstimator):
         check_is_fitted(self, "stats_")
         if self.blocks_ is None:
             return np.asarray([f"ch{c}" for c in range(self.n_features_in_)], dtype=object)
-        return np.asarray([f"{ep}__{m}__{c}" for ep, m, chs in self.blocks_ for c in chs], dtype=object)
+        return block_names(self.blocks_)
 
 
 class SignalStandardScaler(_TrainStatsScaler):
