@@ -278,6 +278,8 @@ class TorchClassifier(ClassifierMixin, NeuralNet):
 
     # ------------------------------------------------------------------ skorch components
     def initialize(self):
+        if self.lr_policy not in (None, "inv"):  # checked here, not in set_params (scikit-learn's contract)
+            raise ValueError(f"lr_policy must be None or 'inv', got {self.lr_policy!r}")
         self.device = resolve_device(self.device)
         return super().initialize()
 
@@ -294,8 +296,6 @@ class TorchClassifier(ClassifierMixin, NeuralNet):
                     ),
                 )
             )
-        elif self.lr_policy is not None:
-            raise ValueError(f"lr_policy must be None or 'inv', got {self.lr_policy!r}")
         has_valid = getattr(self, "validation_split_", None) is not None
         if has_valid and self.patience is not None:
             callbacks.append(
