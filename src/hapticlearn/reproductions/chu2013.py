@@ -25,13 +25,11 @@ The Penn splits divide one object's runs 5/5 for ``nice``, ``sticky`` and ``unpl
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
-from sklearn.metrics import f1_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import QuantileTransformer
 
@@ -45,7 +43,7 @@ from ..models import (
     ep_columns_from_names,
     make_classifier,
 )
-from ..utils import logger, progress, run_record, write_json
+from ..utils import logger
 from ._registry import check_out_dir, register
 
 __all__ = ["LEAKY", "PUBLISHED", "TASK", "headline", "run"]
@@ -205,8 +203,13 @@ def hmm_channel_groups(names: list[str]) -> dict[str, list[int]]:
 def run_synthetic(
     out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0
 ) -> dict[str, Any]:
-    """Static learner, dynamic HMM learner and MiniRocket from raw simulated signals, per-adjective object splits."""
-    from ..evaluation import AdjectiveStratifiedObjectSplit
+    """Static learner, dynamic HMM learner and MiniRocket from raw simulated signals, per-adjective object splits.
+
+    A task on the simulated PHAC preset (or the TrialSet file ``data``), the adjectives with at least 2 positive and
+    2 negative objects, paper 004's per-adjective stratified object split, one :class:`Evaluation`; the
+    :class:`Results` go to ``out_dir``.
+    """
+    from ..evaluation import AdjectiveStratifiedObjectSplit, Task, TaskData
     from ..features import PHACStaticFeatures
     from ..models import DynamicHMMClassifier
 
@@ -219,76 +222,54 @@ def run_synthetic(
         from ..sim import simulate
 
         trials = simulate("phac", size="tiny" if fast else "default", random_state=seed)
+    simulated = trials.provenance.get("source") == "hapticlearn.sim.simulate"
     eps = [e for e in _PHAC_EPS if e in trials.eps]
     n_tp = 10 if fast else 25
     X_raw, names = trials.to_array(eps, n_timepoints=n_tp, return_names=True)
     stats = PHACStaticFeatures(eps=eps)  # the 47 static features per EP of paper 004 (modern mode)
-    X_static = stats.fit_transform(trials)
+    X_static = stats.fit_transform(trials)  # trial by trial, label-free: computed once for every fold
     ep_cols = ep_columns_from_names([n.replace("__", "/", 1) for n in stats.get_feature_names_out()])
-    groups_hmm = hmm_channel_groups(names)
     y_all, adjectives = trials.labels("adjectives")
-    groups = trials.groups
     # adjectives with at least 2 positive and 2 negative objects can be split 2/3-1/3 by object
     table = trials.multilabels["adjectives"]
     usable = [a for a in adjectives if 2 <= int(table[a].sum()) <= len(table) - 2]
+    columns = [list(adjectives).index(a) for a in usable]
+    task = Task(
+        "chu2013-synthetic/adjectives",
+        dataset=str(data) if data is not None else "sim:phac",
+        target="adjectives",
+        kind="multilabel",
+        data="simulated" if simulated else "real",
+        description="adjectives of unfelt objects from raw PHAC signals (those with >= 2 positive, 2 negative objects)",
+    )
+    task_data = TaskData(trials, y_all[:, columns], np.asarray(usable, dtype=object), trials.groups,
+                         trials.trial_ids, source=trials)
     grid = FAST_GRID if fast else None
-    learners: dict[str, dict[str, Any]] = {
-        "static_best_ep": {
-            "make": lambda: StaticBestEPClassifier(ep_cols, param_grid=grid, cv=2, random_state=seed),
-            "X": X_static,
-        },
-        "dynamic_hmm": {
-            "make": lambda: DynamicHMMClassifier(
-                groups_hmm,
-                n_timepoints=n_tp,
-                n_symbols=4 if fast else 10,
-                n_states=3 if fast else 12,
-                n_iter=20 if fast else 100,
-                cv=2,
-                random_state=seed,
-            ),
-            "X": X_raw,
-        },
+    learners: dict[str, Any] = {
+        "static_best_ep": StaticBestEPClassifier(ep_cols, param_grid=grid, cv=2, random_state=seed),
+        "dynamic_hmm": DynamicHMMClassifier(
+            hmm_channel_groups(names),
+            n_timepoints=n_tp,
+            n_symbols=4 if fast else 10,
+            n_states=3 if fast else 12,
+            n_iter=20 if fast else 100,
+            cv=2,
+            random_state=seed,
+        ),
     }
+    X = {"static_best_ep": X_static, "dynamic_hmm": X_raw}
     if not fast:
-        learners["minirocket"] = {"make": lambda: make_classifier("minirocket", random_state=seed), "X": X_raw}
-    config = {
-        "reproduction": "chu2013_synthetic",
-        "data": data or "sim.simulate('phac')",
-        "fast": fast,
-        "n_trials": len(trials),
-        "n_objects": trials.n_objects,
-        "eps": eps,
-        "n_timepoints": n_tp,
-        "split": "AdjectiveStratifiedObjectSplit (paper 004: 1/3 of positive and negative objects in test)",
-    }
-    results: dict[str, Any] = run_record(config, seed)
-    results["published"] = PUBLISHED
-    results["adjectives"] = usable
-    results["learners"] = {}
-    for name, spec in learners.items():
-        t0 = time.perf_counter()
-        per: dict[str, Any] = {}
-        for adj in progress(usable, desc=name):
-            j = list(adjectives).index(adj)
-            y = y_all[:, j].astype(int)
-            split = AdjectiveStratifiedObjectSplit(random_state=seed)
-            train, test = next(split.split(spec["X"], y, groups))
-            model = SafeBinaryClassifier(spec["make"]()).fit(spec["X"][train], y[train], groups=groups[train])
-            pred = model.predict(spec["X"][test])
-            per[adj] = {
-                "f1": float(f1_score(y[test], pred, zero_division=0)),
-                "test_objects": sorted(set(groups[test].tolist())),
-                "n_test_positive_trials": int(y[test].sum()),
-            }
-        results["learners"][name] = {
-            "mean_f1": float(np.mean([v["f1"] for v in per.values()])) if per else None,
-            "per_adjective": per,
-            "leaky": False,
-            "wall_s": round(time.perf_counter() - t0, 2),
-        }
-    results["summary"] = {
-        k: round(v["mean_f1"], 3) if v["mean_f1"] is not None else None for k, v in results["learners"].items()
-    }
-    write_json(out_dir / "results.json", results)
-    return results
+        learners["minirocket"] = make_classifier("minirocket", random_state=seed)
+        X["minirocket"] = X_raw
+    evaluation = Evaluation(task, AdjectiveStratifiedObjectSplit(random_state=seed), out=out_dir, random_state=seed,
+                            data=task_data)
+    results = evaluation.run({name: SafeBinaryClassifier(est) for name, est in learners.items()}, X=X)
+    summary = results.summary(ci=False).query("metric == 'f1' and label == ''").set_index("pipeline")["mean"]
+    results.record.update(
+        reproduction={"name": "chu2013_synthetic", "data": str(data) if data else "sim.simulate('phac')",
+                      "fast": fast, "seed": seed, "eps": eps, "n_timepoints": n_tp},
+        published=PUBLISHED,
+        adjectives=usable,
+    )
+    results.save(out_dir, overwrite=True)  # the record now carries the reproduction's settings
+    return {**results.to_json(), "summary": {k: round(float(v), 3) for k, v in summary.items()}}

@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hapticlearn.cli import app
-from hapticlearn.evaluation import AdjectiveStratifiedObjectSplit
+from hapticlearn.evaluation import AdjectiveStratifiedObjectSplit, Results
 from hapticlearn.reproductions import get_reproduction
 from hapticlearn.reproductions.chu2013 import PUBLISHED, run_synthetic
 from hapticlearn.sim import simulate
@@ -22,7 +22,7 @@ def fast_results(tmp_path_factory):
     out = tmp_path_factory.mktemp("chu2013_synthetic") / "r"
     result = CliRunner().invoke(app, ["reproduce", "chu2013_synthetic", "--fast", "--out", str(out)])
     assert result.exit_code == 0, result.output
-    return out, json.loads((out / "results.json").read_text())
+    return Results.load(out), json.loads((out / "results.json").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -36,54 +36,47 @@ def test_registered():
     assert rep.run is run_synthetic and rep.default_data == "synthetic"
 
 
-def test_config_describes_the_tiny_preset(fast_results, tiny):
-    _, res = fast_results
-    config = res["config"]
-    assert config["fast"] is True and res["seed"] == 0
-    assert config["n_trials"] == len(tiny) == 48 and config["n_objects"] == tiny.n_objects == 16
-    assert config["eps"] == PHAC_EPS and config["n_timepoints"] == 10
-    assert res["published"] == json.loads(json.dumps(PUBLISHED))
+def test_record_describes_the_tiny_preset(fast_results, tiny):
+    results, record = fast_results
+    assert record["reproduction"]["fast"] is True and record["seed"] == 0
+    assert results.record["n_trials"] == len(tiny) == 48 and results.record["n_objects"] == tiny.n_objects == 16
+    assert record["reproduction"]["eps"] == PHAC_EPS and record["reproduction"]["n_timepoints"] == 10
+    assert record["published"] == json.loads(json.dumps(PUBLISHED))
+    assert record["task"]["data"] == "simulated"
 
 
 def test_learners_flags_and_f1(fast_results, tiny):
-    _, res = fast_results
+    results, _ = fast_results
     table = tiny.multilabels["adjectives"]
     # adjectives with >= 2 positive and >= 2 negative objects; the others cannot be split by object
     usable = [a for a in table.columns if 2 <= int(table[a].sum()) <= len(table) - 2]
-    assert res["adjectives"] == usable and 0 < len(usable) < 24
+    assert results.record["adjectives"] == usable and 0 < len(usable) < 24
     assert "bumpy" not in usable and "compressible" in usable  # 0 and 7 of 16 objects positive (seed 0)
-    learners = res["learners"]
-    assert set(learners) == {"static_best_ep", "dynamic_hmm"}  # MiniRocket only outside fast mode
-    for name, entry in learners.items():
-        assert entry["leaky"] is False, name  # every split is object-held-out: nothing saw test labels
-        assert set(entry["per_adjective"]) == set(usable)
-        f1s = [v["f1"] for v in entry["per_adjective"].values()]
-        assert all(0.0 <= f <= 1.0 for f in f1s)
-        assert 0.0 <= entry["mean_f1"] <= 1.0 and entry["mean_f1"] == pytest.approx(np.mean(f1s))
-        assert res["summary"][name] == pytest.approx(entry["mean_f1"], abs=5e-4)
-        assert entry["wall_s"] >= 0
+    f1 = results.frame.query("metric == 'f1'")
+    assert set(f1["pipeline"]) == {"chance", "majority", "static_best_ep", "dynamic_hmm"}  # no MiniRocket when fast
+    assert not f1["leaky"].any() and not f1["object_overlap"].any()  # object-held-out, nothing saw test labels
+    for name, rows in f1.groupby("pipeline"):
+        assert set(rows["label"]) == set(usable), name
+        assert rows["value"].between(0, 1).all()
+    summary = results.summary(ci=False).query("metric == 'f1' and label == ''").set_index("pipeline")["mean"]
+    assert summary["static_best_ep"] == pytest.approx(f1.query("pipeline == 'static_best_ep'")["value"].mean())
 
 
-def test_reported_splits_are_object_disjoint(fast_results, tiny):
-    _, res = fast_results
+def test_splits_are_object_disjoint_and_the_seeds_own(fast_results, tiny):
+    results, _ = fast_results
     y_all, adjectives = tiny.labels("adjectives")
     groups = tiny.groups
-    learners = res["learners"]
-    for adj in res["adjectives"]:
-        y = y_all[:, list(adjectives).index(adj)].astype(int)
-        reported = learners["static_best_ep"]["per_adjective"][adj]
-        assert learners["dynamic_hmm"]["per_adjective"][adj]["test_objects"] == reported["test_objects"]
-        test_objects = set(reported["test_objects"])
+    for fold in results.manifest:
+        y = y_all[:, list(adjectives).index(fold["scope"])].astype(int)
+        test_objects = set(fold["test_objects"])
+        assert not test_objects & set(fold["train_objects"]), fold["scope"]
         test = np.isin(groups, list(test_objects))
-        # an object's trials all on one side, and the trial counts in results.json agree with the data
-        assert not test_objects & set(groups[~test].tolist()), adj
-        assert reported["n_test_positive_trials"] == int(y[test].sum()), adj
-        # both classes are represented among the test and the training objects (stratified by object)
-        assert 0 < y[test].sum() < test.sum() and 0 < y[~test].sum() < (~test).sum(), adj
+        assert sorted(fold["test_trials"]) == sorted(tiny.trial_ids[test].tolist())
+        # both classes among the test and the training objects (stratified by object)
+        assert 0 < y[test].sum() < test.sum() and 0 < y[~test].sum() < (~test).sum(), fold["scope"]
         # it is the split the run's splitter draws with the run's seed
-        train_idx, test_idx = next(AdjectiveStratifiedObjectSplit(random_state=0).split(None, y, groups))
+        _, test_idx = next(AdjectiveStratifiedObjectSplit(random_state=0).split(None, y, groups))
         assert set(groups[test_idx].tolist()) == test_objects
-        assert not set(groups[train_idx].tolist()) & test_objects
 
 
 def test_refuses_to_overwrite_results(tmp_path):
