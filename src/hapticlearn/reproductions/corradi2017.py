@@ -6,6 +6,12 @@ weighted average, concatenation + L0.1 nearest neighbour) with 1, 5 and 11 touch
 blotted photos, for instance recognition (the paper's setting: 10 objects at a time, one instance per class) and
 for class recognition with the test instance held out (which VT60's six instances per class allow).
 
+Optionally (``-O curve=[1, 3, 6, 9]``) also its second experiment, "Learning efficiency: accuracy versus number of
+training samples" (Fig. 8): the instance task again, once per training budget ``b`` (one
+:class:`~hapticlearn.evaluation.Evaluation` each, the splitter's ``n_train`` set to ``b`` photos and ``b`` touches
+per object), with 1 touch at test, unaltered and blotted photos, into ``curve/<b>/``; a table of accuracy, CI,
+chance and majority per budget and pipeline in ``results.json`` (``curve``) and ``learning_curve.png``.
+
 Composition: touches are :class:`~hapticlearn.preprocessing.TouchDisc` → :class:`~hapticlearn.features.ZernikeMoments`
 (degree 15) → :class:`~hapticlearn.models.CorradiTouchClassifier` (PCA 20 inside; paper bandwidth 1, and the bandwidth
 chosen by leave-one-out, ``*_loo``); photos are SIFT descriptors (SURF is not in the free OpenCV build) →
@@ -25,6 +31,11 @@ Protocol choices the paper leaves open
   every class; 6 photos and 6 touches of each of the 50 other objects train; every photo of a held-out object is
   tested with a random ordering of all its 11 touches.
 * Blotting (black discs over 20 % of the pixels, seeded) is applied to test photos only ("blotched images at test").
+* Learning curve (Fig. 8): the paper fixes the *total* number of training samples (a fusion splits it between
+  photos and touches); here every modality gets ``b`` samples per object, so uni-modal pipelines train on ``b`` and
+  fusions on ``2 b`` per object (``train_per_object`` in the table: compare a fusion at ``b`` with a modality at
+  ``2 b``). ``b`` must leave a photo and a touch per object to test (full: ``b`` <= 9; fast: ``b`` <= 2); the touch
+  PCA keeps ``min(20, 10 b - 1)`` dimensions (10 training objects: 20 needs 21 touches).
 * Numbers are means over folds with a bootstrap CI over test objects (``Results.summary``), beside the chance and
   majority baselines; the paper averages 700 simulations.
 """
@@ -52,6 +63,8 @@ SETTINGS = {
     "fast": {"instances": 3, "photos": 3, "touches": 5, "n_train": 2, "n_touches": (1, 3), "n_repeats": 1},
 }
 TASKS = {"instance": "vt60/instance", "class": "vt60/category"}
+#: The learning curve's pipelines (paper 002, Fig. 8): each modality and fusion with this many touches at test
+CURVE_TOUCHES = 1
 
 
 def _features(trials, baseline, seed: int) -> dict[str, Any]:
@@ -116,8 +129,11 @@ def make_data(trials, feats: dict, task: str, *, n_train: int, n_repeats: int = 
     return data, MultimodalArrays({"vision": blotted, "touch": touch}), protocol
 
 
-def make_pipelines(n_touches, *, seed: int = 0, memory=None) -> dict[str, Any]:
-    """Vision, touch (paper bandwidth and LOO) and the three fusions with ``m`` touches at test, for every ``m``."""
+def make_pipelines(n_touches, *, seed: int = 0, memory=None, n_components: int = 20) -> dict[str, Any]:
+    """Vision, touch (paper bandwidth and LOO) and the three fusions with ``m`` touches at test, for every ``m``.
+
+    ``n_components``: PCA dimensions of the touch vectors (paper 20; fewer where fewer touches train).
+    """
     from sklearn.decomposition import PCA
     from sklearn.pipeline import make_pipeline
 
@@ -128,7 +144,8 @@ def make_pipelines(n_touches, *, seed: int = 0, memory=None) -> dict[str, Any]:
     # the dictionary is fitted on each fold's training photos, once per fold for all pipelines (memory)
     words = make_pipeline(BagOfVisualWords(descriptor="precomputed", random_state=seed), "passthrough", memory=memory)
     vision = make_pipeline(words, CorradiVisionClassifier(C=10.0, platt_cv=3, random_state=seed))
-    touches = {"": CorradiTouchClassifier(n_components=20), "_loo": CorradiTouchClassifier(bandwidth="loo")}
+    touches = {"": CorradiTouchClassifier(n_components=n_components),
+               "_loo": CorradiTouchClassifier(bandwidth="loo")}
     pipes: dict[str, Any] = {"vision": PosteriorProductFusion([("vision", vision), ("touch", "drop")])}
     for m in n_touches:
         for suffix, touch in touches.items():
@@ -138,9 +155,76 @@ def make_pipelines(n_touches, *, seed: int = 0, memory=None) -> dict[str, Any]:
                 f"average{suffix}": WeightedAverageFusion([("vision", vision), ("touch", touch)]),
             }
             pipes.update({f"{name}/{m}": make_pipeline(SequencePrefix(m), rule) for name, rule in rules.items()})
-        concat = ConcatenationNNFusion([("vision", words), ("touch", PCA(20))], p=0.1)
+        concat = ConcatenationNNFusion([("vision", words), ("touch", PCA(n_components))], p=0.1)
         pipes[f"concatenation/{m}"] = make_pipeline(SequencePrefix(m), concat)
     return pipes
+
+
+def _learning_curve(trials, feats, budgets, out_dir: Path, cfg, seed: int, cache, overwrite: bool) -> dict:
+    """Paper 002's second experiment ("Learning efficiency", Fig. 8): one instance-task Evaluation per budget."""
+    from ..evaluation import Evaluation, get_task
+
+    n_objects = trials.objects["category"].nunique()  # objects per instance set: one per class
+    fused = ("product", "average", "concatenation")
+    points: dict[str, Any] = {}
+    for b in budgets:  # one Evaluation per training budget; the folds are the splitter's
+        # PCA 20 as the paper, or fewer where fewer touches train (a full-rank covariance needs n_train - 1)
+        n_comp = min(20, n_objects * b - 1)
+        pipes = {n: p for n, p in make_pipelines([CURVE_TOUCHES], seed=seed, memory=cache,
+                                                 n_components=n_comp).items() if "_loo" not in n}
+        pipes |= {f"blotted/{n}": p for n, p in pipes.items() if not n.startswith("touch")}
+        task_data, blotted, protocol = make_data(trials, feats, "instance", n_train=b, n_repeats=cfg["n_repeats"],
+                                                 seed=seed)
+        evaluation = Evaluation(get_task(TASKS["instance"]), protocol, scoring="accuracy",
+                                out=out_dir / "curve" / str(b), random_state=seed, overwrite=overwrite,
+                                data=task_data)
+        results = evaluation.run(pipes, X={n: blotted for n in pipes if n.startswith("blotted/")})
+        table = results.summary()
+        points[str(b)] = {
+            "folder": f"curve/{b}",
+            "n_folds": len(results.manifest),
+            "touch_pca": n_comp,
+            "pipelines": {
+                r.pipeline: {"mean": round(r.mean, 3), "ci95": [round(r.ci_low, 3), round(r.ci_high, 3)],
+                             "train_per_object": 2 * b if any(f in r.pipeline for f in fused) else b}
+                for r in table.itertuples() if r.pipeline not in ("chance", "majority")
+            },
+            **{base: round(float(table.loc[table["pipeline"] == base, "mean"].iloc[0]), 3)
+               for base in ("chance", "majority")},
+        }
+    curve = {"task": TASKS["instance"], "budget": "training photos and touches per object (each modality)",
+             "touches_at_test": CURVE_TOUCHES, "protocol": results.record["protocol"]["description"],
+             "source": "paper 002, section 'Learning efficiency: accuracy versus number of training samples', Fig. 8",
+             "points": points}
+    curve["figure"] = _plot_curve(points, out_dir / "learning_curve.png")
+    return curve
+
+
+def _plot_curve(points: dict, path: Path) -> str | None:
+    """Accuracy against training budget per pipeline, chance dashed (paper 002, Fig. 8); None without matplotlib."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    budgets = [int(b) for b in points]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, blotted in zip(axes, (False, True)):
+        names = [n for n in next(iter(points.values()))["pipelines"] if n.startswith("blotted/") == blotted
+                 or (blotted and n.startswith("touch"))]
+        for name in names:
+            ax.plot(budgets, [points[str(b)]["pipelines"][name]["mean"] for b in budgets], marker="o", label=name)
+        ax.plot(budgets, [points[str(b)]["chance"] for b in budgets], "k--", label="chance")
+        ax.set(title="blotted photos at test" if blotted else "unaltered photos", xlabel="training samples per "
+               "object and modality", ylim=(0, 1), xticks=budgets)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("accuracy (VT60 instance task)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
 
 
 @register(
@@ -151,12 +235,14 @@ def make_pipelines(n_touches, *, seed: int = 0, memory=None) -> dict[str, Any]:
     default_data="vt60-visuotactile",
 )
 def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, overwrite: bool = False,
-        n_repeats: int | None = None) -> dict[str, Any]:
+        n_repeats: int | None = None, curve: list[int] | None = None) -> dict[str, Any]:
     """Run both tasks into ``out_dir/instance`` and ``out_dir/class`` (Results files) and ``out_dir/results.json``.
 
     ``data``: the ``vt60-visuotactile`` folder or the data home holding it (default ``$HAPTICLEARN_DATA``).
     ``fast``: instances 1-3 of every class, 3 photos and 5 touches per object, 2 of each to train, one rotation.
     ``n_repeats``: rotations over the six instance sets, each with fresh draws (default 2; fast 1).
+    ``curve``: training photos and touches per object of the learning curve (paper 002, Fig. 8), e.g.
+    ``[1, 3, 6, 9]``; one instance-task Evaluation per budget into ``out_dir/curve/<b>``; default none.
     """
     from threadpoolctl import threadpool_limits
 
@@ -175,6 +261,11 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, overwrite: boo
     keep = np.isin(trials.groups, sets.index[sets <= cfg["instances"]])
     keep &= trials.metadata.groupby("object_id").cumcount().to_numpy() < cfg["touches"]
     trials = trials[keep]
+    budgets = sorted({int(b) for b in ([] if curve is None else ([curve] if np.isscalar(curve) else curve))})
+    top = min(cfg["photos"], cfg["touches"]) - 1  # one photo and one touch per object left to test
+    if budgets and not 1 <= budgets[0] <= budgets[-1] <= top:
+        raise ValueError(f"curve budgets must be in [1, {top}] ({cfg['photos']} photos and {cfg['touches']} "
+                         f"touches per object{' in fast mode' if fast else ''}), got {budgets}")
     trials.object_images = {o: {v: trials.object_images[o][v] for v in views[o]} for o in trials.object_images}
     record: dict[str, Any] = {"reproduction": "corradi2017", "tasks": {}, "summary": {}}
     # one BLAS/OpenMP thread: on a shared 2-core machine k-means ran 6x slower oversubscribed
@@ -207,7 +298,12 @@ def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, overwrite: boo
                     note="ours: real VT60 (SIFT, not SURF), instance task, mean over folds; published: the paper's "
                     "own 10 objects, 700 simulations (same kind of data and task, other objects and descriptor)",
                 )
-    record |= run_record({**cfg, "fast": fast, "data": None if data is None else str(data)}, seed)
+        if budgets:
+            t0 = time.perf_counter()
+            record["curve"] = _learning_curve(trials, feats, budgets, out_dir, cfg, seed, cache, overwrite)
+            timings["curve_s"] = time.perf_counter() - t0
+    record |= run_record({**cfg, "fast": fast, "curve": budgets or None,
+                          "data": None if data is None else str(data)}, seed)
     record["timings"] = timings
     write_json(out_dir / "results.json", record, overwrite=overwrite)
     return record

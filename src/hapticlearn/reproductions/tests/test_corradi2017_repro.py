@@ -1,8 +1,9 @@
-"""The corradi2017 reproduction in fast mode on the real VT60 subset: counts, disjointness, saved Results."""
+"""The corradi2017 reproduction in fast mode on the real VT60 subset: counts, disjointness, saved Results, curve."""
 
 from __future__ import annotations
 
 import json
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -27,7 +28,7 @@ def test_precomputed_descriptors_give_the_same_words():
 @pytest.fixture(scope="module")
 def fast_run(shared_datasets, tmp_path_factory):
     out = tmp_path_factory.mktemp("corradi")
-    return out, run(out, data=shared_datasets / "vt60-visuotactile", fast=True, seed=0)
+    return out, run(out, data=shared_datasets / "vt60-visuotactile", fast=True, seed=0, curve=[1, 2])
 
 
 @pytest.mark.realdata
@@ -72,3 +73,44 @@ def test_record_published_and_refusal(fast_run, shared_datasets):
     assert low <= on_disk["summary"]["class"]["vision"]["mean"] <= high
     with pytest.raises(FileExistsError):
         run(out, data=shared_datasets / "vt60-visuotactile", fast=True)
+
+
+def _object(trial_id: str) -> str:
+    """The object of a VT60 recording id: ``<object>/<view>`` (photo) or ``<object>_touchNNN`` (touch)."""
+    return trial_id.split("/")[0] if "/" in trial_id else trial_id.rsplit("_touch", 1)[0]
+
+
+@pytest.mark.realdata
+def test_learning_curve_one_results_per_budget(fast_run, shared_datasets, tmp_path):
+    out, record = fast_run
+    curve = json.loads((out / "results.json").read_text())["curve"]
+    assert set(curve["points"]) == {"1", "2"} and "Fig. 8" in curve["source"]
+    assert sorted(p.name for p in (out / "curve").iterdir()) == ["1", "2"]
+    for b in (1, 2):
+        results = Results.load(out / "curve" / str(b))
+        assert results.record["task"]["data"] == "real" and len(results.manifest) == 3  # fast: 3 instance sets
+        for fold in results.manifest:
+            photos = Counter(_object(t) for t in fold["train_trials"] if "/" in t)
+            touches = Counter(_object(t) for t in fold["train_trials"] if "/" not in t)
+            assert set(photos) == set(touches) == set(fold["train_objects"]) and len(photos) == 10
+            assert set(photos.values()) == set(touches.values()) == {b}  # b photos and b touches per object
+            assert fold["n_test"] == 10 * (3 - b)  # every photo left of 3 per object is a test case
+        summary = results.summary(ci=False).set_index("pipeline")["mean"]
+        assert {"chance", "majority", "vision", "touch/1", "product/1", "blotted/average/1"} <= set(summary.index)
+        assert summary["majority"] == pytest.approx(0.1) and 0 <= summary["chance"] <= 0.4
+        point = curve["points"][str(b)]
+        assert point["folder"] == f"curve/{b}" and point["majority"] == pytest.approx(0.1)
+        assert point["chance"] == pytest.approx(summary["chance"], abs=1e-3)
+        for name, row in point["pipelines"].items():
+            assert 0 <= row["mean"] <= 1 and row["mean"] == pytest.approx(summary[name], abs=1e-3)
+            low, high = row["ci95"]
+            assert 0 <= low <= row["mean"] <= high <= 1
+            assert row["train_per_object"] == (b if name.endswith(("vision", "touch/1")) else 2 * b)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        assert curve["figure"] is None
+    else:
+        assert curve["figure"] == "learning_curve.png" and (out / "learning_curve.png").stat().st_size > 0
+    with pytest.raises(ValueError, match=r"curve budgets must be in \[1, 2\]"):  # fast: 3 photos per object
+        run(tmp_path / "bad", data=shared_datasets / "vt60-visuotactile", fast=True, curve=[1, 3])
