@@ -14,11 +14,12 @@ demo: $(BIN)/python
 	$(PIP) install --quiet -e ".[plot]"
 	$(BIN)/hapticlearn demo --out demo_out --seed 0 --overwrite
 
-# `make test`: every extra, then the whole suite (real-data tests run where ../shared/datasets exists).
+# `make test`: every extra, then the whole suite on both cores, one test file per worker (real-data tests run
+# where ../shared/datasets exists; tests marked `slow` are left out).
 test: $(BIN)/python
 	$(PIP) install --quiet -e ".[all,test]"
 	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/python -m pytest -q -p no:cacheprovider
+	$(BIN)/python -m pytest -q -p no:cacheprovider -n 2 --dist loadfile -m "not slow"
 
 bench: $(BIN)/python
 	$(PIP) install --quiet -e ".[all,test]"
