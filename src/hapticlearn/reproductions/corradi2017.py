@@ -69,8 +69,7 @@ CURVE_TOUCHES = 1
 
 def _features(trials, baseline, seed: int) -> dict[str, Any]:
     """Zernike vectors of every touch disc and SIFT descriptors of every photo and of its blotted copy (stateless)."""
-    from ..features import ZernikeMoments
-    from ..features._bovw import keypoint_descriptors
+    from ..features import ZernikeMoments, keypoint_descriptors
     from ..preprocessing import Blot, TouchDisc
 
     discs = TouchDisc(baseline=baseline, crop=CROP, image="tactile").transform(trials)

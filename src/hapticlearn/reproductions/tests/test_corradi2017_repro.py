@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from hapticlearn.evaluation import Results
-from hapticlearn.features import BagOfVisualWords
-from hapticlearn.features._bovw import keypoint_descriptors
+from hapticlearn.features import BagOfVisualWords, keypoint_descriptors
 from hapticlearn.reproductions.corradi2017 import PUBLISHED, run
 
 
