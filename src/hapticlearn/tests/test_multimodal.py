@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-from sklearn.model_selection import GroupKFold, cross_val_predict
 from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.model_selection import GroupKFold, cross_val_predict
 
 from hapticlearn import MultimodalArrays
 
