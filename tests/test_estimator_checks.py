@@ -1,5 +1,5 @@
-"""scikit-learn's estimator checks on every public estimator and transformer of features, preprocessing and the
-classical models, as far as their declared tags leave them applicable.
+"""scikit-learn's estimator checks on every public estimator and transformer, as far as their declared tags leave
+them applicable.
 
 Estimators of 2-D feature tables run every check of :func:`parametrize_with_checks`. For the others (3-D signal
 arrays, TrialSets, images: ``input_tags.two_d_array=False``) scikit-learn runs no data check, so they run its
@@ -24,9 +24,19 @@ from sklearn.utils import get_tags
 
 from hapticlearn import TrialSet
 from hapticlearn._trial import Signal, Trial
-from hapticlearn.features import ChannelStatistics, ColourHistogram, PHACStaticFeatures, RocketFeatures
+from hapticlearn.features import (
+    BagOfVisualWords,
+    ChannelStatistics,
+    ColourHistogram,
+    PHACStaticFeatures,
+    RocketFeatures,
+    ZernikeMoments,
+)
+from hapticlearn.fusion import ConcatenationNNFusion, PosteriorProductFusion, SequencePrefix, WeightedAverageFusion
 from hapticlearn.models import (
     AdjectiveChainClassifier,
+    CorradiTouchClassifier,
+    CorradiVisionClassifier,
     DynamicHMMClassifier,
     HMMLikelihoods,
     LinearSVMCV,
@@ -52,6 +62,7 @@ from hapticlearn.preprocessing import (
     SignalMinMaxScaler,
     SignalStandardScaler,
     SubsampleAugmenter,
+    TouchDisc,
     TrimCompress,
 )
 from hapticlearn.preprocessing._tags import HapticInputTags
@@ -107,6 +118,27 @@ IMAGE_ESTIMATORS = [
 
 NON_TABLE = SERIES_ESTIMATORS + TRIALSET_ESTIMATORS + IMAGE_ESTIMATORS
 
+#: Estimators of images, descriptor sets and MultimodalArrays outside features/preprocessing: data-free checks.
+try:  # the torch extra ("make test" installs every extra); without it the torch cases are an empty, reported set
+    import hapticlearn.models.torch as torch_models
+except ImportError:  # pragma: no cover
+    torch_models = None
+
+_fusion_members = {"touch": GaussianNB(), "vision": GaussianNB()}
+OTHER = [
+    BagOfVisualWords(),
+    ZernikeMoments(),
+    CorradiTouchClassifier(),
+    CorradiVisionClassifier(),
+    TouchDisc(),
+    PosteriorProductFusion(_fusion_members),
+    WeightedAverageFusion(_fusion_members),
+    ConcatenationNNFusion(["touch", "vision"]),
+    SequencePrefix(),
+]
+if torch_models is not None:
+    OTHER.append(torch_models.EfficientNetEmbedding())
+
 _ANY_LENGTH = "a 2-D X is (n_cases, n_timepoints), one channel: another number of columns is another series length, "
 _ANY_LENGTH += "resampled to the fitted one, not an error"
 _MULTILABEL = {
@@ -160,7 +192,7 @@ def _name(obj) -> str:
 
 
 @pytest.mark.parametrize("check", DATA_FREE_CHECKS, ids=_name)
-@pytest.mark.parametrize("estimator", NON_TABLE, ids=_name)
+@pytest.mark.parametrize("estimator", NON_TABLE + OTHER, ids=_name)
 def test_sklearn_data_free_checks(estimator, check):
     check(type(estimator).__name__, clone(estimator))
 
@@ -347,3 +379,41 @@ def test_phac_static_n_features_in_counts_channels():
     X, _ = _trialset_data()
     fx = PHACStaticFeatures(eps=["squeeze", "hold"], fingers=("biotac0",), gripper=None).fit(X)
     assert fx.n_features_in_ == 2 * (22 + 1)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The torch engine: skorch ``NeuralNet`` subclasses (the braindecode pattern), which fail three of the data-free
+# checks by skorch's design (expected failures, strict); their fitting, pickling and cloning are tested in
+# models/torch/tests.
+
+TORCH = [] if torch_models is None else [
+    torch_models.TorchClassifier(torch_models.NicoMLP),
+    torch_models.TactileCNNClassifier(),
+    torch_models.HapticImageCNNClassifier(),
+    torch_models.NicoCNNClassifier(),
+    torch_models.NicoLSTMClassifier(),
+    torch_models.NicoMLPClassifier(),
+    torch_models.VisualClassifier(),
+    torch_models.MultitaskClassifier(),
+]
+
+#: Why the skorch-based engine fails these checks: NeuralNet's own design, shared with braindecode's classifiers.
+SKORCH = {
+    "check_no_attributes_set_in_init": "skorch's NeuralNet.__init__ sets history_, initialized_ and virtual_params_",
+    "check_set_params": "skorch's NeuralNet.set_params breaks on the check's values (AttributeError in skorch's "
+    "own bookkeeping of params to validate)",
+}
+#: The generic engine's __init__ is skorch's: it joins the given ``callbacks`` with its own, so a non-list fails.
+ENGINE = {"check_do_not_raise_errors_in_init_or_set_params": "skorch's NeuralNet.__init__ adds `callbacks` to a list"}
+#: A preset fixes its network: ``module`` is set in its __init__ without being one of its arguments.
+PRESET = {"check_parameters_default_constructible": "a preset sets `module` (its network), not an argument of its"}
+
+
+@pytest.mark.parametrize("check", DATA_FREE_CHECKS, ids=_name)
+@pytest.mark.parametrize("estimator", TORCH, ids=_name)
+def test_data_free_checks_of_the_torch_engine(estimator, check, request):
+    expected = {**SKORCH, **(ENGINE if type(estimator) is torch_models.TorchClassifier else PRESET)}
+    reason = expected.get(_name(check))
+    if reason:
+        request.applymarker(pytest.mark.xfail(reason=reason, strict=True))
+    check(type(estimator).__name__, clone(estimator))

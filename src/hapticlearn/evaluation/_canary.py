@@ -14,7 +14,7 @@ import numpy as np
 from sklearn.utils import check_random_state
 
 from ._results import Results
-from ._scoring import score
+from ._scoring import aligned, score
 from ._task import TaskData
 
 __all__ = ["permutation_interval", "permute_labels_across_objects"]
@@ -67,9 +67,7 @@ def permutation_interval(
     classes = np.asarray(results.record["classes"], dtype=object) if not per_label else np.asarray([0, 1])
     folds = []
     for e in entries:
-        yt, yp = np.asarray(e["y_true"]), np.asarray(e["y_pred"])
-        if yt.dtype != yp.dtype and yt.dtype.kind in "iub":
-            yp = yp.astype(yt.dtype)
+        yt, yp = aligned(e["y_true"], e["y_pred"])
         groups = np.asarray(e["object_ids"], dtype=object)
         _, first, inverse = np.unique(groups, return_index=True, return_inverse=True)
         folds.append((e["scope"], yt, yp, groups, first, inverse))

@@ -30,7 +30,7 @@ from sklearn.utils.metadata_routing import get_routing_for_object
 from ..model_selection import check_split, split_manifest
 from ..utils import logger, progress, run_record, to_jsonable, write_json
 from ._results import Results
-from ._scoring import check_scoring, score
+from ._scoring import aligned, check_scoring, score
 from ._task import Task, TaskData, get_task
 
 __all__ = ["BASELINES", "Evaluation", "take"]
@@ -316,9 +316,7 @@ class Evaluation:
         return entry
 
     def _rows(self, entry, scoring, kind, data: TaskData, fold: dict, leaky: bool) -> pd.DataFrame:
-        yt, yp = np.asarray(entry["y_true"]), np.asarray(entry["y_pred"])
-        if yt.dtype != yp.dtype and yt.dtype.kind in "iub":
-            yp = yp.astype(yt.dtype)
+        yt, yp = aligned(entry["y_true"], entry["y_pred"])
         classes = np.asarray(entry.get("outputs", data.classes)) if kind != "binary" else np.asarray([0, 1])
         groups = np.asarray(entry["object_ids"], dtype=object)
         rows = []

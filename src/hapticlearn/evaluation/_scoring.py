@@ -11,9 +11,17 @@ from collections.abc import Callable
 import numpy as np
 from sklearn import metrics as skm
 
-__all__ = ["DEFAULT_SCORING", "SCORERS", "check_scoring", "score"]
+__all__ = ["DEFAULT_SCORING", "SCORERS", "aligned", "check_scoring", "score"]
 
 Scorer = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], "float | dict[str, float]"]
+
+
+def aligned(y_true, y_pred) -> tuple[np.ndarray, np.ndarray]:
+    """True and predicted labels as arrays, integer predictions in the labels' dtype (fold files store JSON)."""
+    yt, yp = np.asarray(y_true), np.asarray(y_pred)
+    if yt.dtype != yp.dtype and yt.dtype.kind in "iub":
+        yp = yp.astype(yt.dtype)
+    return yt, yp
 
 
 def _per_column(fn) -> Scorer:
