@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 PIP    := $(BIN)/python -m pip
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test test-slow fuzz bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,16 @@ test: $(BIN)/python
 	$(PIP) install --quiet -e ".[all,test]"
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/python -m pytest -q -p no:cacheprovider -n 2 --dist loadfile -m "not slow"
+
+# `make test-slow`: the longer end-to-end runs left out of `make test`.
+test-slow: $(BIN)/python
+	$(PIP) install --quiet -e ".[all,test]"
+	$(BIN)/python -m pytest -q -p no:cacheprovider -n 2 --dist loadfile -m "slow"
+
+# `make fuzz`: the fuzzing harness's long profile (>= 10,000 generated bad inputs per area); prints its counts.
+fuzz: $(BIN)/python
+	$(PIP) install --quiet -e ".[all,test]"
+	HAPTICLEARN_FUZZ_PROFILE=long $(BIN)/python -m pytest -q -p no:cacheprovider -m fuzz -s
 
 bench: $(BIN)/python
 	$(PIP) install --quiet -e ".[all,test]"

@@ -1,17 +1,29 @@
-"""The typer app. Each command group lives in its own module and registers itself here."""
+"""The typer app. Each command group lives in its own module (``cli/_<name>.py``) and registers itself here."""
 
 from __future__ import annotations
 
-import typer
+import importlib
 
-from . import _core, _datasets, _evaluate, _import, _neural, _reproduce, _simulate, _tasks
+import typer
 
 HELP = "hapticlearn: learn what objects are like from what a robot feels when it touches them."
 
+#: The command modules, in the order their commands appear in ``--help``; each has ``register(app)``.
+COMMAND_MODULES = (
+    "_core",
+    "_reproduce",
+    "_datasets",
+    "_import",
+    "_evaluate",
+    "_tasks",
+    "_neural",
+    "_simulate",
+)
+
 app = typer.Typer(name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=False)
 
-for _module in (_core, _reproduce, _datasets, _import, _evaluate, _tasks, _neural, _simulate):
-    _module.register(app)
+for _name in COMMAND_MODULES:
+    importlib.import_module(f".{_name}", __package__).register(app)
 
 
 def main() -> None:
