@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,17 +44,27 @@ def parse_label_spec(
         if columns is not None or multilabels is not None:
             raise ImportValidationError(where, None, "labels", "label columns given but no labels file")
         return None
-    body: dict[str, Any] = {"file": labels} if isinstance(labels, (str, Path)) else dict(labels)
+    if isinstance(labels, (str, os.PathLike)):
+        body: dict[str, Any] = {"file": labels}
+    elif isinstance(labels, Mapping):
+        body = dict(labels)
+    else:
+        raise ImportValidationError(where, None, "labels", f"expected a path or a table {{file, ...}}, got {labels!r}")
     allowed = {"file", "object_column", "columns", "multilabels"}
-    unknown = sorted(set(body) - allowed)
+    unknown = sorted(set(map(str, body)) - allowed)
     if unknown:
         raise ImportValidationError(where, None, f"labels.{unknown[0]}", f"unknown key; allowed: {sorted(allowed)}")
     if "file" not in body:
         raise ImportValidationError(where, None, "labels.file", "missing: the labels CSV")
+    if not isinstance(body["file"], (str, os.PathLike)) or not str(body["file"]):
+        raise ImportValidationError(where, None, "labels.file", f"expected a path, got {body['file']!r}")
     file = Path(body["file"])
     if base is not None and not file.is_absolute() and not file.exists():
         file = base / file
-    spec = LabelSpec(str(file), str(object_column or body.get("object_column", "object_id")))
+    column = object_column or body.get("object_column", "object_id")
+    if not isinstance(column, (str, int)) or isinstance(column, bool) or not str(column):
+        raise ImportValidationError(where, None, "labels.object_column", f"expected a column name, got {column!r}")
+    spec = LabelSpec(str(file), str(column))
     cols = columns if columns is not None else body.get("columns")
     spec.columns = None if cols is None else str_list(cols, where, "labels.columns")
     multi = multilabels if multilabels is not None else body.get("multilabels", {})
@@ -61,11 +72,13 @@ def parse_label_spec(
         raise ImportValidationError(where, None, "labels.multilabels", "expected {task: [columns]} or {task: column}")
     for task, value in multi.items():
         if isinstance(value, Mapping):
-            if set(value) - {"column", "sep"} or "column" not in value:
+            column_ok = isinstance(value.get("column"), (str, int)) and not isinstance(value.get("column"), bool)
+            sep = value.get("sep", ";")
+            if set(value) - {"column", "sep"} or not column_ok or not isinstance(sep, str) or not sep:
                 raise ImportValidationError(
-                    where, None, f"labels.multilabels.{task}", "expected {column: NAME, sep: ';'}"
+                    where, None, f"labels.multilabels.{task}", "expected {column: NAME, sep: ';'} (sep non-empty text)"
                 )
-            spec.multilabels[str(task)] = {"column": str(value["column"]), "sep": str(value.get("sep", ";"))}
+            spec.multilabels[str(task)] = {"column": str(value["column"]), "sep": sep}
         else:
             spec.multilabels[str(task)] = str_list(value, where, f"labels.multilabels.{task}")
     return spec

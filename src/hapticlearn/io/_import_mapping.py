@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ._import_errors import ImportValidationError
+from ._import_values import MAX_SFREQ, parse_number
 
 
 def load_mapping(mapping: str | Path | Mapping[str, Any] | None) -> tuple[dict[str, Any], str]:
@@ -67,13 +68,20 @@ def str_list(value: Any, where: str, key: str) -> list[str]:
 
 
 def positive(value: Any, where: str, key: str) -> float:
-    """A sampling rate in Hz: a finite positive number (not a bool)."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = float("nan")
-    if isinstance(value, bool) or not np.isfinite(number) or number <= 0:
-        raise ImportValidationError(where, None, key, f"must be a positive number of Hz, got {value!r}")
+    """A sampling rate in Hz: a finite number in (0, :data:`MAX_SFREQ`] (an int, a float or a number as text)."""
+    number = float("nan")
+    if isinstance(value, str):
+        number = parse_number(value) or float("nan")
+    elif isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_)):
+        try:
+            number = float(value)
+        except OverflowError:  # an int of hundreds of digits
+            number = float("inf")
+    if not np.isfinite(number) or not 0 < number <= MAX_SFREQ:
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        raise ImportValidationError(
+            where, None, key, f"must be a positive number of Hz (at most {MAX_SFREQ:g}), got {shown}"
+        )
     return number
 
 

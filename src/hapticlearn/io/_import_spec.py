@@ -159,6 +159,7 @@ class ImportSpec:
         """Check every field (an error names it) and keep plain, normalised values."""
         where = self.origin
         set_ = object.__setattr__  # the spec is frozen; these are the checked, normalised values
+        _check_types(self, where)
         for name in _NAMES:
             set_(self, name, _name(getattr(self, name), where, name, optional=_DEFAULTS[name] is None))
         for name, choices in _CHOICES.items():
@@ -226,6 +227,53 @@ class ImportSpec:
     def time_scale(self) -> float:
         """Seconds per unit of ``time_unit``."""
         return TIME_UNITS[self.time_unit]
+
+
+#: What each field may hold, checked before anything else so that a value of the wrong type is one
+#: error naming the key and the type expected (never a TypeError from deeper down).
+_TEXT = (str,)
+_NAME = (str, int)
+_NAMES_OR_LIST = (str, int, list, tuple)
+_PATH = (str, os.PathLike)
+SCHEMA: dict[str, tuple[str, tuple[type, ...]]] = {
+    **{name: ("a name", _NAME) for name in _NAMES},
+    "modalities": ("a table {modality: columns or {columns, ...}}", (Mapping,)),
+    "sfreq": ("a number of Hz", (int, float, str)),
+    "time_unit": ("one of 's', 'ms', 'us', 'ns'", _TEXT),
+    "rtol": ("a number in [0, 1)", (int, float)),
+    "meta_columns": ("a list of names", _NAMES_OR_LIST),
+    "files_table": ("a path to a CSV file", _PATH),
+    "ignore": ("a list of names", _NAMES_OR_LIST),
+    "labels": ("a path to a labels CSV or a table {file, object_column, columns, multilabels}", (*_PATH, Mapping)),
+    "label_columns": ("a list of names", _NAMES_OR_LIST),
+    "multilabels": ("a table {task: [columns]} or {task: {column, sep}}", (Mapping,)),
+    "on_error": ("'raise' or 'skip'", _TEXT),
+    "files": ("a glob pattern such as '*.csv'", _TEXT),
+    "pattern": ("a regular expression", _TEXT),
+    "topics": ("a table {topic: {modality, fields, ...}}", (Mapping,)),
+    "clock": ("'header' or 'bag'", _TEXT),
+}
+
+
+def _type_name(value: Any) -> str:
+    names = {dict: "a table", list: "a list", tuple: "a list", str: "text", bool: "true/false", type(None): "null"}
+    return names.get(type(value), type(value).__name__)
+
+
+def _check_types(spec: ImportSpec, where: str) -> None:
+    """Every field holds a value of its :data:`SCHEMA` type (``None`` for unset); else one error naming it."""
+    for name, (what, types) in SCHEMA.items():
+        value = getattr(spec, name)
+        if value is None:
+            continue
+        ok = isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
+        if ok and isinstance(value, (list, tuple)):
+            ok = all(isinstance(v, (str, int)) and not isinstance(v, bool) for v in value)
+        if not ok:
+            shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+            raise ImportValidationError(where, None, name, f"expected {what}, got {_type_name(value)}: {shown}")
+    if isinstance(spec.files, str) and not spec.files:
+        raise ImportValidationError(where, None, "files", "expected a glob pattern such as '*.csv', got ''")
 
 
 OPTIONS = tuple(f.name for f in fields(ImportSpec) if f.compare)

@@ -13,30 +13,78 @@ if TYPE_CHECKING:
     from ._import_mapping import ModalitySpec
 
 
+#: The numbers a cell may hold: ASCII digits with an optional sign, decimal point and exponent
+#: (``-1.5``, ``2e-3``, ``.5``), or ``nan`` / ``inf`` / ``infinity`` in any case (refused later as
+#: non-finite, with their row); optional ASCII spaces around. Not accepted, although Python's ``float()``
+#: takes them: ``1_000``, non-ASCII digits (Arabic-Indic, full-width), non-breaking or other Unicode
+#: spaces, tabs and newlines.
+NUMBER = re.compile(r" *[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)? *| *[+-]?(?i:nan|inf|infinity) *")
+_INT = re.compile(r" *[+-]?[0-9]{1,15} *")
+#: Characters Python's ``float()`` reads that :data:`NUMBER` refuses (besides non-ASCII ones).
+_LAX = ("_", "\t", "\n", "\r", "\x0b", "\x0c")
+#: The highest sampling rate accepted, declared or read from timestamps (Hz).
+MAX_SFREQ = 1e9
+
+
+def parse_number(text: str) -> float | None:
+    """``text`` as a float if it is a number by :data:`NUMBER` (ASCII only), else ``None``."""
+    if NUMBER.fullmatch(text) is None:
+        return None
+    return float(text)
+
+
+def _strict_text(cells: list) -> bool:
+    """Whether every cell is text with nothing Python's ``float()`` accepts beyond :data:`NUMBER`."""
+    if not all(type(c) is str for c in cells):
+        return False
+    joined = "\x00".join(cells)
+    return joined.isascii() and not any(c in joined for c in _LAX)
+
+
 def to_float(values: np.ndarray, file: str, rows: np.ndarray, fld: str) -> np.ndarray:
-    """Numbers from a column of text or numbers; empty cells become NaN, other text is an error."""
+    """Numbers from a column of text or numbers; empty cells become NaN, other text is an error.
+
+    Text must be a number as :data:`NUMBER` defines it (ASCII digits only); a vector (a list in a
+    cell) is an error naming its row.
+    """
     values = np.asarray(values)
+    if values.ndim != 1:
+        raise ImportValidationError(file, None, fld, f"expected one number per row, got values of shape {values.shape}")
     if values.dtype.kind in "fiub":
         return values.astype(np.float64)
     if values.dtype.kind not in "OUS":
         raise ImportValidationError(file, None, fld, f"values of type {values.dtype} are not numbers")
-    if values.dtype.kind == "O":
-        try:  # fast path: every cell is a number (Python's float(), so exact)
+    cells = values.tolist()
+    if values.dtype.kind == "O" and _strict_text(cells):
+        try:  # fast path: every cell is plain ASCII text that float() reads exactly
             return values.astype(np.float64)
         except (TypeError, ValueError, OverflowError):
             pass  # find and name the bad cell below
     out = np.empty(len(values), dtype=np.float64)
-    for i, v in enumerate(values.tolist()):
-        if v is None or (isinstance(v, str) and not v.strip()):
+    for i, v in enumerate(cells):
+        if isinstance(v, bytes):
+            v = v.decode("ascii", errors="replace")
+        if v is None or (isinstance(v, str) and not v.strip(" ")):
             out[i] = np.nan
             continue
-        if not isinstance(v, (str, int, float, np.number, np.bool_)):
-            raise ImportValidationError(file, rows[i], fld, f"not a number: {v!r}")
+        if isinstance(v, str):
+            number = parse_number(v)
+            if number is None:
+                raise ImportValidationError(file, rows[i], fld, f"not a number: {v[:40]!r}")
+            out[i] = number
+            continue
+        if not isinstance(v, (int, float, np.number, np.bool_)) or isinstance(v, np.complexfloating):
+            raise ImportValidationError(file, rows[i], fld, f"not a number: {str(v)[:40]!r}")
         try:
             out[i] = float(v)
         except (TypeError, ValueError, OverflowError):
             raise ImportValidationError(file, rows[i], fld, f"not a number: {str(v)[:40]!r}") from None
     return out
+
+
+def _num(x: float) -> str:
+    """A timestamp in a message: a plain number (``0.03``), not a NumPy repr."""
+    return repr(float(x))
 
 
 def check_finite(values: np.ndarray, file: str, rows: np.ndarray, fld: str) -> None:
@@ -85,7 +133,14 @@ def check_timestamps(t: np.ndarray, file: str, rows: np.ndarray, fld: str, rtol:
     back = np.flatnonzero(d <= 0)
     if back.size:
         i = int(back[0]) + 1
-        return _raise(file, rows[i], fld, f"non-monotonic timestamps: {t[i]!r} follows {t[i - 1]!r}")
+        if d[i - 1] == 0:
+            return _raise(
+                file,
+                rows[i],
+                fld,
+                f"repeated timestamp: {_num(t[i])} again (as in row {rows[i - 1]}); need one per sample",
+            )
+        return _raise(file, rows[i], fld, f"non-monotonic timestamps: {_num(t[i])} follows {_num(t[i - 1])}")
     m = float(np.median(d))
     off = np.abs(d - m) > rtol * m
     if off.any():
@@ -101,8 +156,10 @@ def check_timestamps(t: np.ndarray, file: str, rows: np.ndarray, fld: str, rtol:
             f"irregular timestamps: interval of {d[k]:.6g} s where the median is {m:.6g} s (tolerance {rtol:g})",
         )
     sfreq = float(f"{1.0 / m:.9g}")
-    if not np.isfinite(sfreq) or sfreq <= 0:
-        return _raise(file, rows[0], fld, f"timestamps {m:g} s apart give no usable sampling rate")
+    if not np.isfinite(sfreq) or sfreq <= 0 or sfreq > MAX_SFREQ:
+        return _raise(
+            file, rows[0], fld, f"timestamps {m:g} s apart give no usable sampling rate (at most {MAX_SFREQ:g} Hz)"
+        )
     return sfreq
 
 
@@ -132,17 +189,14 @@ def resolve_sfreq(
 
 
 def meta_value(text: Any) -> Any:
-    """A metadata value from text: an int or a float when it reads as one, else the text."""
+    """A metadata value from text: an int or a float when it reads as one (:data:`NUMBER`), else the text."""
     if not isinstance(text, str):
         if isinstance(text, (np.generic,)):
             text = text.item()
         if isinstance(text, float) and not np.isfinite(text):
             return str(text)
         return text
-    if re.fullmatch(r"[+-]?\d{1,15}", text.strip()):
+    if _INT.fullmatch(text) and text.strip(" ") == text:
         return int(text)
-    try:
-        value = float(text)
-    except ValueError:
-        return text
-    return value if np.isfinite(value) and text.strip() == text else text
+    value = parse_number(text) if text.strip(" ") == text else None
+    return value if value is not None and np.isfinite(value) else text

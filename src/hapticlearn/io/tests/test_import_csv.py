@@ -321,7 +321,7 @@ def test_skip_imports_good_trials_and_reports_every_bad_one(recordings, tmp_path
     assert by_trial.loc["cork_03", "row"] == 5 and by_trial.loc["cork_03", "field"] == "pdc"
     assert by_trial.loc["steel_02", "field"] == "extra" and "unknown column" in by_trial.loc["steel_02", "reason"]
     assert "empty file" in by_trial.loc["glass_01", "reason"]
-    assert "non-monotonic" in by_trial.loc["steel_01", "reason"]
+    assert "repeated timestamp: 0.11 again (as in row 13)" in by_trial.loc["steel_01", "reason"]
     labels = frame[frame["trial_id"] == ""].set_index("object_id")
     assert sorted(labels.index) == ["glass", "rubber", "steel"]
     assert labels.loc["steel", "row"] == 3 and "all its trials were skipped" in labels.loc["steel", "reason"]

@@ -35,6 +35,24 @@ from hapticlearn.io import ImportSpec, ImportValidationError, import_csv, import
         ({"label_columns": ["material"]}, "labels", "no labels file"),
         ({"labels": {"columns": ["material"]}}, "labels.file", "missing"),
         ({"labels": {"file": "l.csv", "bogus": 1}}, "labels.bogus", "unknown key"),
+        # values of the wrong type: one error naming the key and the type expected (issue 14)
+        ({"pattern": 5}, "pattern", "expected a regular expression, got int: 5"),
+        ({"files": 5}, "files", "expected a glob pattern"),
+        ({"time_unit": ["s"]}, "time_unit", "expected one of 's', 'ms', 'us', 'ns', got a list: ['s']"),
+        ({"labels": 5}, "labels", "expected a path to a labels CSV"),
+        ({"files_table": 5}, "files_table", "expected a path"),
+        ({"multilabels": 5}, "multilabels", "expected a table"),
+        ({"labels": {"file": 5}}, "labels.file", "expected a path"),
+        (
+            {"labels": {"file": "l.csv", "multilabels": {"adj": {"column": "a", "sep": ""}}}},
+            "labels.multilabels.adj",
+            "sep",
+        ),
+        ({"sfreq": int("9" * 401)}, "sfreq", "at most 1e+09"),
+        ({"sfreq": "1_000"}, "sfreq", "positive number of Hz"),
+        ({"sfreq": "\u0661\u0660\u0660"}, "sfreq", "positive number of Hz"),
+        ({"sfreq": float("inf")}, "sfreq", "positive number of Hz"),
+        ({"rtol": "0.1"}, "rtol", "expected a number"),
     ],
 )
 def test_bad_fields_name_the_field(fields, name, reason):

@@ -85,7 +85,7 @@ def test_modality_column_keeps_each_rate(tmp_path):
         (lambda f: f.assign(session=[1] * 35 + [9]), 37, "session", "constant within trial"),
         (lambda f: f.assign(fx=[0.0] * 20 + [np.nan] * 3 + [0.0] * 13), 22, "fx", "run of 3"),
         (lambda f: f.assign(trial=["a"] * 35 + [""]), 37, "trial", "empty trial id"),
-        (lambda f: f.assign(time=np.r_[np.zeros(6), np.arange(30) / 50]), 3, "time", "non-monotonic"),
+        (lambda f: f.assign(time=np.r_[np.zeros(6), np.arange(30) / 50]), 3, "time", "repeated timestamp"),
         (lambda f: f.iloc[:0], None, "", "empty table"),
     ],
 )
