@@ -20,7 +20,7 @@ COMMAND_MODULES = (
     "_simulate",
 )
 
-app = typer.Typer(name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=False)
+app = typer.Typer(name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=True)
 
 for _name in COMMAND_MODULES:
     importlib.import_module(f".{_name}", __package__).register(app)

@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 from rich.table import Table
 
+from ..utils._logging import set_log_level
 from ._util import console, fail, print_json
+
+
+class LogLevel(str, Enum):
+    """The levels ``--log-level`` takes."""
+
+    DEBUG = "DEBUG"
+    INFO = "INFO"
+    WARNING = "WARNING"
+    ERROR = "ERROR"
+    CRITICAL = "CRITICAL"
 
 
 def _version_callback(value: bool) -> None:
@@ -26,8 +38,21 @@ def register(app: typer.Typer) -> None:
             bool | None,
             typer.Option("--version", callback=_version_callback, is_eager=True, help="Print the version."),
         ] = None,
+        verbose: Annotated[
+            int, typer.Option("--verbose", "-v", count=True, help="Say more: -v progress messages, -vv debugging.")
+        ] = 0,
+        quiet: Annotated[
+            bool, typer.Option("--quiet", "-q", help="Errors only: no progress bars, no messages.")
+        ] = False,
+        log_level: Annotated[
+            LogLevel | None, typer.Option("--log-level", help="Log level (overrides -v and -q).", case_sensitive=False)
+        ] = None,
     ) -> None:
         """hapticlearn: learn what objects are like from what a robot feels when it touches them."""
+        if verbose and quiet:
+            fail("--verbose and --quiet contradict each other; pass one")
+        level = "ERROR" if quiet else {0: "WARNING", 1: "INFO"}.get(verbose, "DEBUG")
+        set_log_level(log_level.value if log_level is not None else level)
 
     @app.command("sys-info")
     def sys_info_cli(as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False) -> None:

@@ -1,15 +1,47 @@
-"""Helpers shared by the commands: one-line user errors with exit code 1, JSON output."""
+"""Helpers shared by the commands: one-line user errors, JSON output, the headline table, shared option types."""
 
 from __future__ import annotations
 
 import json
-from typing import Any, NoReturn
+import math
+from collections.abc import Iterable, Mapping
+from enum import Enum
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
 
+from ..utils._logging import stderr_console
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from rich.table import Table
+
+    from ..evaluation import Results
+
 console = Console()
-err_console = Console(stderr=True)
+err_console = stderr_console()
+
+#: The one ``--data-home`` option of every command that reads registered datasets.
+DataHome = Annotated[
+    Path | None,
+    typer.Option(
+        "--data-home",
+        help="Folder that holds the dataset folders (default: $HAPTICLEARN_DATA or ~/hapticlearn_data).",
+    ),
+]
+#: The one ``--overwrite`` option of every command that writes.
+Overwrite = Annotated[bool, typer.Option("--overwrite", help="Replace existing output instead of refusing.")]
+#: ``--json`` on every command that prints results.
+AsJson = Annotated[bool, typer.Option("--json", help="Print JSON (for machines) instead of the table.")]
+
+
+class Compression(str, Enum):
+    """HDF5 compression of the arrays of a written file."""
+
+    gzip = "gzip"
+    lzf = "lzf"
 
 
 def fail(message: str) -> NoReturn:
@@ -19,4 +51,115 @@ def fail(message: str) -> NoReturn:
 
 
 def print_json(data: Any) -> None:
+    """``data`` as indented JSON on stdout (numpy scalars and paths as their text)."""
     typer.echo(json.dumps(data, indent=2, default=str))
+
+
+def _num(value: Any) -> float | None:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return None if math.isnan(value) else value
+
+
+def _fmt(value: Any) -> str:
+    number = _num(value)
+    return "" if number is None else f"{number:.3f}"
+
+
+def headline_table(rows: Iterable[Mapping[str, Any]], *, title: str | None = None, caption: str | None = None) -> Table:
+    """The headline numbers as one rich table: the one table every command that scores something prints.
+
+    Each row maps ``pipeline``, ``metric``, ``mean`` and optionally ``std`` (over folds), ``ci_low``/``ci_high``,
+    ``chance``, ``majority``, ``n_folds``, ``leaky`` and ``object_overlap``. Empty columns are left out.
+    """
+    from rich.table import Table
+
+    rows = list(rows)
+    has = {key: any(_num(r.get(key)) is not None for r in rows) for key in ("std", "ci_low", "chance", "majority")}
+    has["n_folds"] = any(_num(r.get("n_folds")) is not None for r in rows)
+    table = Table(title=title, caption=caption, title_justify="left")
+    table.add_column("pipeline")
+    table.add_column("metric")
+    table.add_column("mean ± std over folds" if has["std"] else "value", justify="right")
+    for key, head in (("ci_low", "95% CI (objects)"), ("chance", "chance"), ("majority", "majority"),
+                      ("n_folds", "folds")):
+        if has[key]:
+            table.add_column(head, justify="right")
+    table.add_column("flags")
+    for r in rows:
+        std = _fmt(r.get("std"))
+        cells = [str(r["pipeline"]), str(r["metric"]), _fmt(r["mean"]) + (f" ± {std}" if std else "")]
+        if has["ci_low"]:
+            low, high = _fmt(r.get("ci_low")), _fmt(r.get("ci_high"))
+            cells.append(f"[{low}, {high}]" if low and high else "")
+        cells += [_fmt(r.get(key)) for key in ("chance", "majority") if has[key]]
+        if has["n_folds"]:
+            n = _num(r.get("n_folds"))
+            cells.append("" if n is None else str(int(n)))
+        flags = [text for key, text in (("leaky", "[red]leaky[/]"), ("object_overlap", "[yellow]objects straddle[/]"))
+                 if bool(r.get(key))]
+        cells.append(", ".join(flags))
+        table.add_row(*cells)
+    return table
+
+
+def results_rows(results: Results, summary: pd.DataFrame | None = None) -> list[dict[str, Any]]:
+    """The headline rows of :class:`~hapticlearn.evaluation.Results` for :func:`headline_table`.
+
+    One row per pipeline and metric (the ``label == ""`` rows of ``summary``, default ``results.summary(ci=False)``),
+    the chance and majority baselines of the same metric beside it instead of as rows of their own.
+    """
+    from ..evaluation import BASELINES
+
+    summary = results.summary(ci=False) if summary is None else summary
+    head = summary[summary["label"].fillna("").astype(str) == ""]
+    base = {(r.pipeline, r.metric): r.mean for r in head.itertuples() if r.pipeline in BASELINES}
+    rows = []
+    for r in head.itertuples():
+        if r.pipeline in BASELINES:
+            continue
+        rows.append({
+            "pipeline": r.pipeline,
+            "metric": r.metric,
+            "mean": r.mean,
+            "std": r.std,
+            "ci_low": getattr(r, "ci_low", None),
+            "ci_high": getattr(r, "ci_high", None),
+            "chance": base.get(("chance", r.metric)),
+            "majority": base.get(("majority", r.metric)),
+            "n_folds": r.n_folds,
+            "leaky": bool(r.leaky),
+            "object_overlap": bool(r.object_overlap),
+        })
+    return rows
+
+
+def print_results(folder: Path, *, root: Path | None = None) -> None:
+    """Print the headline table of the saved Results ``folder`` (its ``summary.csv`` gives CIs where present)."""
+    import pandas as pd
+
+    from ..evaluation import Results
+
+    results = Results.load(folder)
+    summary = None
+    if (folder / "summary.csv").is_file():
+        summary = pd.read_csv(folder / "summary.csv", keep_default_na=False, na_values={"mean": ["", "nan"]},
+                              dtype={"label": str, "pipeline": str, "metric": str})
+        for col in ("mean", "std", "ci_low", "ci_high", "n_folds"):
+            if col in summary:
+                summary[col] = pd.to_numeric(summary[col], errors="coerce")
+        for col in ("leaky", "object_overlap"):
+            summary[col] = summary[col].astype(str).str.lower() == "true"
+    record = results.record
+    where = folder.relative_to(root) if root is not None and folder != root else None
+    title = f"{record['task']['name']} ({record['task']['data']} data)" + (f" — {where}" if where else "")
+    protocol = record["protocol"]
+    caption = f"protocol: {protocol['description']}, {protocol['n_folds']} folds, {record['n_objects']} objects"
+    console.print(headline_table(results_rows(results, summary), title=title, caption=caption))
+
+
+def results_folders(out: Path) -> list[Path]:
+    """The saved Results folders under ``out`` (``out`` itself included), sorted."""
+    return sorted({p.parent for p in out.rglob("results.csv") if (p.parent / "folds.json").is_file()})

@@ -223,6 +223,7 @@ class Evaluation:
                 y_pipe = y if cols is None else y[:, cols]
                 digest = _config_hash(self.task.name, estimator, splitter, scoring, self.random_state, scope, cols)
                 desc = f"{self.task.name} {name}" + (f" [{scope}]" if scope else "")
+                self._say_resuming(name, scope, folds, digest, data, out)
                 for k, (train, test) in enumerate(progress(folds, desc=desc)):
                     entry = self._fold(name, scope, k, estimator, inputs, y_pipe, data, train, test, digest, out)
                     if cols is not None:
@@ -273,6 +274,22 @@ class Evaluation:
             return np.zeros((len(data.groups), 1))
         given = (X or {}).get(name, data.X)
         return given(scope) if callable(given) and not hasattr(given, "__getitem__") else given
+
+    @staticmethod
+    def _say_resuming(name, scope, folds, digest, data: TaskData, out) -> None:
+        """Log, before the work starts, how many folds of ``name`` finished in an earlier run and will be reused."""
+        if out is None:
+            return
+        folder = out / "folds" / name / (scope or "_all")
+        done = 0
+        for k, (_, test) in enumerate(folds):
+            path = folder / f"fold_{k}.json"
+            if path.exists():
+                entry = json.loads(path.read_text())
+                done += entry.get("hash") == digest and entry.get("test_trials") == data.trial_ids[test].tolist()
+        if done:
+            label = f"{name} [{scope}]" if scope else name
+            logger.warning("resuming: %d/%d folds done for %s (reused from %s)", done, len(folds), label, folder)
 
     def _fold(self, name, scope, k, estimator, inputs, y, data: TaskData, train, test, digest, out) -> dict:
         path = None

@@ -1,7 +1,14 @@
 """One package logger and progress bars that obey it (MNE's habit).
 
-Progress bars show on a terminal at INFO level or below; ``HAPTICLEARN_PROGRESS=off`` or
-``verbose=False`` silences them.
+Messages: the ``hapticlearn`` logger says WARNING and above by default (``set_log_level("INFO")`` or
+``hapticlearn -v`` for more). It *propagates* to the root logger, so Hydra, Lightning or an application's own
+``logging.basicConfig`` capture its records. So that nothing is printed twice, the package's own stderr handler
+stands down while the root logger has handlers of its own: whoever configured logging then prints our records.
+
+Progress bars (rich, on stderr) show by default whenever stderr is a terminal, also at the default WARNING level;
+never when stderr is piped or redirected; not at ERROR level or above (``hapticlearn -q``); not with
+``HAPTICLEARN_PROGRESS=off`` or ``verbose=False``. Bars nest: an inner loop (a simulation inside a fold) adds a line
+to the bar already on screen instead of fighting it for the terminal.
 """
 
 from __future__ import annotations
@@ -10,46 +17,125 @@ import logging
 import os
 import sys
 from collections.abc import Iterable, Iterator
-from typing import TypeVar
+from contextlib import contextmanager
+from typing import TYPE_CHECKING, Any, TypeVar
 
-__all__ = ["logger", "progress", "set_log_level"]
+if TYPE_CHECKING:
+    from rich.console import Console
+    from rich.progress import Progress
 
-logger = logging.getLogger("hapticlearn")
-if not logger.handlers:
-    _handler = logging.StreamHandler(sys.stderr)
-    _handler.setFormatter(logging.Formatter("%(message)s"))
-    logger.addHandler(_handler)
-    logger.setLevel(logging.WARNING)
-    logger.propagate = False
+__all__ = ["logger", "progress", "set_log_level", "status"]
 
 T = TypeVar("T")
 
 
+class _StderrHandler(logging.StreamHandler):
+    """Writes to whatever ``sys.stderr`` is at emit time (rich's live display swaps it to print above its bars)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.addFilter(lambda record: not logging.getLogger().handlers)  # the root prints it: stand down
+
+    @property  # type: ignore[override]
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value) -> None:  # logging.StreamHandler.__init__ assigns it
+        pass
+
+
+logger = logging.getLogger("hapticlearn")
+if not any(isinstance(h, _StderrHandler) for h in logger.handlers):
+    _handler = _StderrHandler()
+    _handler.setFormatter(logging.Formatter("%(message)s"))
+    logger.addHandler(_handler)
+    logger.setLevel(logging.WARNING)
+logger.propagate = True
+
+_LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR", "CRITICAL")
+
+
 def set_log_level(level: str | int) -> None:
-    """Set the hapticlearn log level (``"DEBUG"``, ``"INFO"``, ``"WARNING"``…)."""
-    logger.setLevel(level.upper() if isinstance(level, str) else level)
+    """Set the hapticlearn log level (``"DEBUG"``, ``"INFO"``, ``"WARNING"``, ``"ERROR"``, ``"CRITICAL"``).
+
+    ``"ERROR"`` and above also hide the progress bars.
+    """
+    if isinstance(level, str):
+        if level.upper() not in _LEVELS:
+            raise ValueError(f"log level must be one of {', '.join(_LEVELS)}, got {level!r}")
+        level = level.upper()
+    logger.setLevel(level)
+
+
+_console: Console | None = None
+_live: Progress | None = None
+
+
+def stderr_console() -> Console:
+    """The one rich console on stderr that bars, spinners and the CLI's errors share."""
+    global _console
+    if _console is None:
+        from rich.console import Console
+
+        _console = Console(stderr=True)
+    return _console
 
 
 def _show(verbose: bool | None) -> bool:
-    if verbose is False or os.environ.get("HAPTICLEARN_PROGRESS", "").lower() == "off":
+    if verbose is False or os.environ.get("HAPTICLEARN_PROGRESS", "").lower() in ("off", "0", "false", "no"):
         return False
-    if verbose is True:
-        return True
-    return logger.isEnabledFor(logging.INFO) and sys.stderr.isatty()
+    if not sys.stderr.isatty():
+        return False
+    return verbose is True or logger.getEffectiveLevel() < logging.ERROR
+
+
+@contextmanager
+def _task(desc: str, total: float | None) -> Iterator[Any]:
+    """A line on the shared live display (started here if none is on screen); yields ``advance()``."""
+    global _live
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeRemainingColumn
+
+    own = _live is None
+    if own:
+        columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TextColumn("{task.percentage:>3.0f}%"), TimeRemainingColumn())
+        _live = Progress(*columns, console=stderr_console(), transient=True)
+        _live.start()
+    bar = _live
+    task = bar.add_task(desc, total=total)
+    try:
+        yield lambda: bar.advance(task)
+    finally:
+        if own:
+            bar.stop()
+            _live = None
+        else:
+            bar.remove_task(task)
 
 
 def progress(iterable: Iterable[T], *, desc: str, total: int | None = None, verbose: bool | None = None) -> Iterator[T]:
-    """Iterate over ``iterable`` with a rich progress bar (shown only when ``verbose`` allows)."""
+    """Iterate over ``iterable`` with a rich progress bar on stderr.
+
+    ``verbose=None`` (default) shows it on a terminal unless the level is ERROR or above or
+    ``HAPTICLEARN_PROGRESS=off``; ``True`` shows it on a terminal whatever the level; ``False`` never.
+    """
     if not _show(verbose):
         yield from iterable
         return
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
     if total is None and hasattr(iterable, "__len__"):
         total = len(iterable)  # type: ignore[arg-type]
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn())
-    with Progress(*columns, transient=True) as bar:
-        task = bar.add_task(desc, total=total)
+    with _task(desc, total) as advance:
         for item in iterable:
             yield item
-            bar.advance(task)
+            advance()
+
+
+@contextmanager
+def status(desc: str, *, verbose: bool | None = None) -> Iterator[None]:
+    """A spinner saying ``desc`` while a step of unknown length runs (same rules as :func:`progress`)."""
+    if not _show(verbose):
+        yield
+        return
+    with _task(desc, None):
+        yield
