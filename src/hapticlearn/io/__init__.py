@@ -1,15 +1,36 @@
 """Reading and writing: the hapticlearn HDF5 format and importers of users' own recordings."""
 
-from ._hdf5 import FORMAT_NAME, SCHEMA_VERSION, FormatError, H5LazyArray, read_trialset, write_trialset
+from ._dataframe import DATAFRAME_COLUMNS, from_dataframe, to_dataframe
+from ._hdf5 import (
+    COMPRESSIONS,
+    DEFAULT_COMPRESSION,
+    FORMAT_NAME,
+    READABLE_VERSIONS,
+    SCHEMA_VERSION,
+    FormatError,
+    H5LazyArray,
+    read_trialset,
+    write_trialset,
+)
 from ._import_csv import import_csv
 from ._import_errors import ImportReport, ImportValidationError, SkippedItem
 from ._import_npz import import_npz
 from ._import_rosbag import import_rosbag
 from ._import_spec import ImportSpec
 from ._import_table import import_table
+from ._mne import MNE_UNITS, from_mne, to_mne
 
 __all__ = [
+    "DATAFRAME_COLUMNS",
+    "MNE_UNITS",
+    "from_dataframe",
+    "from_mne",
+    "to_dataframe",
+    "to_mne",
+    "COMPRESSIONS",
+    "DEFAULT_COMPRESSION",
     "FORMAT_NAME",
+    "READABLE_VERSIONS",
     "SCHEMA_VERSION",
     "FormatError",
     "H5LazyArray",

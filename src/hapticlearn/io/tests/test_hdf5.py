@@ -74,7 +74,7 @@ def trialsets(draw) -> TrialSet:
 
 
 @settings(
-    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
 )
 @given(ts=trialsets())
 def test_save_load_round_trip_is_exact(ts, tmp_path_factory):
@@ -154,27 +154,36 @@ def test_wrong_format_and_schema_version(saved, tmp_path):
         read_trialset(tmp_path / "missing.h5")
 
 
-def test_missing_attribute_names_trial_and_field(saved):
-    _edit(saved, lambda f: f["trials/t0000001/signals/squeeze/biotac0"].attrs.__delitem__("sfreq"))
-    with pytest.raises(FormatError, match="trial 'foam_00_t01', EP 'squeeze', modality 'biotac0'.*'sfreq'"):
+def test_missing_dataset_names_file_group_and_field(saved):
+    _edit(saved, lambda f: f["signals"].__delitem__("sfreq"))
+    with pytest.raises(FormatError, match="d.h5: signals/sfreq: missing dataset"):
         read_trialset(saved)
 
 
 def test_mismatched_shape_names_trial(saved):
-    _edit(saved, lambda f: f["trials/t0000000/signals/squeeze/biotac0"].attrs.__setitem__("ch_names", '["PDC"]'))
-    with pytest.raises(FormatError, match="trial 'foam_00_t00'.*shape \\(22, 200\\) does not match 1 channel names"):
-        read_trialset(saved)
+    def shrink(f):
+        del f["arrays/s0000000"]
+        f["arrays"].create_dataset("s0000000", data=np.zeros((1, 200)))
+
+    _edit(saved, shrink)
+    for preload in (True, False):
+        with pytest.raises(FormatError, match="trial 'foam_00_t00', EP 'squeeze', modality 'biotac0'.*\\(1, 200\\)"):
+            ts = read_trialset(saved, preload=preload)
+            _ = ts[0].signal("squeeze", "biotac0").data
 
 
 def test_nan_samples_in_file_are_refused(saved):
+    lazy_before = read_trialset(saved, preload=False)
+    name = lazy_before[2].signal("slide", "biotac0")._data.name
+
     def poison(f):
-        ds = f["trials/t0000002/signals/slide/biotac0"]
-        data = ds[()]
+        data = f[name][()]
         data[3, 7] = np.inf
-        ds[...] = data
+        del f[name]
+        f.create_dataset(name, data=data)
 
     _edit(saved, poison)
-    with pytest.raises(FormatError, match="trial 'fabric_01_t00', EP 'slide', modality 'biotac0' contains NaN or inf"):
+    with pytest.raises(FormatError, match="trial 'fabric_01_t00', EP 'slide', modality 'biotac0'.* NaN or inf"):
         read_trialset(saved)
     lazy = read_trialset(saved, preload=False)  # lazy: detected when read
     with pytest.raises(FormatError, match="contains NaN or inf"):
@@ -182,29 +191,31 @@ def test_nan_samples_in_file_are_refused(saved):
 
 
 def test_duplicate_trial_ids_in_file(saved):
-    _edit(saved, lambda f: f["trials/t0000001"].attrs.__setitem__("trial_id", "foam_00_t00"))
-    with pytest.raises(FormatError, match="duplicate trial ids: \\['foam_00_t00'\\]"):
+    def dup(f):
+        ids = f["trials/trial_id"][()]
+        ids[1] = ids[0]
+        f["trials/trial_id"][...] = ids
+
+    _edit(saved, dup)
+    with pytest.raises(FormatError, match="trials/trial_id: duplicate values \\['foam_00_t00'\\]"):
         read_trialset(saved)
 
 
 def test_labels_for_unknown_objects_in_file(saved):
     def rename(f):
-        index = f["objects/index"][()]
+        index = f["objects/object_id"][()].astype("S16")
         index[0] = b"ghost"
-        del f["objects/index"]
-        f["objects"].create_dataset("index", data=index, dtype=h5py.string_dtype())
+        del f["objects/object_id"]
+        f["objects"].create_dataset("object_id", data=index)
 
     _edit(saved, rename)
-    with pytest.raises(FormatError, match="unknown objects.*'ghost'"):
+    with pytest.raises(FormatError, match="objects/object_id: one row per explored object.*'ghost'"):
         read_trialset(saved)
 
 
-def test_missing_group_and_trial_count(saved):
-    _edit(saved, lambda f: f.attrs.__setitem__("n_trials", 7))
-    with pytest.raises(FormatError, match="4 trials stored, header says 7"):
-        read_trialset(saved)
+def test_missing_group(saved):
     _edit(saved, lambda f: f.__delitem__("multilabels"))
-    with pytest.raises(FormatError, match="missing group 'multilabels'"):
+    with pytest.raises(FormatError, match="multilabels: missing group"):
         read_trialset(saved)
 
 

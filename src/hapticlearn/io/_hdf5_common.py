@@ -1,0 +1,160 @@
+"""What every version of the HDF5 format shares: ``FormatError``, lazy arrays, bounded JSON, error mapping."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import threading
+from collections import OrderedDict
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import h5py
+import numpy as np
+
+__all__ = ["FormatError", "FORMAT_NAME", "SUFFIXES", "H5LazyArray", "guard", "bounded_json", "check_array"]
+
+FORMAT_NAME = "hapticlearn.TrialSet"
+SUFFIXES = (".h5", ".hdf5")
+MAX_JSON_CHARS = 64 * 2**20  # one metadata column; a corpus of 100,000 trials needs a few MB
+_JSON_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
+
+
+class FormatError(ValueError):
+    """A file that is not a valid hapticlearn HDF5 file; the message names the file, the group and the field."""
+
+
+@contextmanager
+def guard(path: str, where: str) -> Iterator[None]:
+    """Turn any h5py/numpy/JSON/Unicode failure inside the block into a :class:`FormatError` naming ``where``."""
+    try:
+        yield
+    except FormatError:
+        raise
+    except Exception as err:  # h5py raises OSError/KeyError/RuntimeError/TypeError… on damage
+        detail = str(err).splitlines()[0][:300] if str(err) else ""
+        raise FormatError(f"{path}: {where}: {type(err).__name__}: {detail}") from None
+
+
+def bounded_json(text: str, max_depth: int, path: str, where: str) -> Any:
+    """Parse untrusted JSON refusing more than ``max_depth`` levels of nesting or ``MAX_JSON_CHARS`` characters.
+
+    The depth is counted on the text with string literals blanked, before ``json.loads`` recurses.
+    """
+    if len(text) > MAX_JSON_CHARS:
+        raise FormatError(f"{path}: {where}: {len(text)} characters of JSON, more than the {MAX_JSON_CHARS} allowed")
+    bare = _JSON_STRING.sub('""', text)
+    if bare:
+        codes = np.frombuffer(bare.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+        steps = np.isin(codes, (91, 123)).astype(np.int64) - np.isin(codes, (93, 125)).astype(np.int64)
+        depth = int(np.cumsum(steps).max(initial=0))
+        if depth > max_depth:
+            raise FormatError(f"{path}: {where}: JSON nested {depth} deep, at most {max_depth} allowed")
+    try:
+        return json.loads(text)
+    except (ValueError, RecursionError) as err:
+        raise FormatError(f"{path}: {where}: not valid JSON ({err})") from None
+
+
+def check_array(data: np.ndarray, role: str, path: str, where: str) -> np.ndarray:
+    """Check samples read from a file: real numbers only (no bool/complex/text), finite; signals as float64."""
+    if data.dtype.kind not in "iuf":
+        raise FormatError(f"{path}: {where}: dtype {data.dtype} is not a real number type (int, uint or float)")
+    if role == "signal":
+        if data.ndim != 2:
+            raise FormatError(f"{path}: {where}: signal data must be 2-D, got shape {data.shape}")
+        data = data.astype(np.float64, copy=False)
+    elif data.ndim not in (2, 3):
+        raise FormatError(f"{path}: {where}: an image must be (height, width[, channels]), got shape {data.shape}")
+    if data.dtype.kind == "f" and not np.isfinite(data).all():
+        raise FormatError(f"{path}: {where} contains NaN or inf samples")
+    return data
+
+
+# -- lazy reading -----------------------------------------------------------------------------
+_HANDLES: OrderedDict[str, h5py.File] = OrderedDict()
+_HANDLES_LOCK = threading.Lock()
+_MAX_HANDLES = 8
+
+
+def handle(path: str) -> h5py.File:
+    """An open read-only handle on ``path``, shared by lazy arrays (at most ``_MAX_HANDLES`` kept open)."""
+    with _HANDLES_LOCK:
+        f = _HANDLES.get(path)
+        if f is None or not f.id.valid:
+            f = h5py.File(path, "r")
+            _HANDLES[path] = f
+            while len(_HANDLES) > _MAX_HANDLES:
+                _HANDLES.popitem(last=False)[1].close()
+        _HANDLES.move_to_end(path)
+        return f
+
+
+def close_handle(path: str) -> None:
+    """Close the shared handle on ``path`` (before the file is replaced)."""
+    with _HANDLES_LOCK:
+        f = _HANDLES.pop(path, None)
+        if f is not None:
+            f.close()
+
+
+def file_stamp(path: str) -> tuple[int, int, int]:
+    """Inode, modification time and size: they change when the file is rewritten or replaced."""
+    st = os.stat(path)
+    return (st.st_ino, st.st_mtime_ns, st.st_size)
+
+
+class H5LazyArray:
+    """An array in a hapticlearn HDF5 file, read when ``load()`` is called (picklable: path + name).
+
+    ``stamp`` (from the file when it was opened) lets :meth:`load` refuse to read from a file that
+    has since been rewritten. ``role`` is ``"signal"`` (returned as float64) or ``"image"``. Every
+    failure at access time (damaged chunk, checksum mismatch, wrong shape or dtype, NaN) is a
+    :class:`FormatError` naming the file, the dataset and the trial.
+    """
+
+    __slots__ = ("path", "name", "shape", "dtype", "where", "stamp", "role")
+
+    def __init__(
+        self,
+        path: str,
+        name: str,
+        shape: tuple[int, ...],
+        dtype: np.dtype,
+        where: str,
+        stamp: tuple[int, int, int] | None = None,
+        role: str = "signal",
+    ) -> None:
+        self.path, self.name, self.shape, self.where = path, name, tuple(int(s) for s in shape), where
+        self.dtype = np.dtype(dtype)
+        self.stamp, self.role = stamp, role
+
+    def load(self) -> np.ndarray:
+        """Read the array, refusing damaged data, NaN/inf samples and a file changed since it was opened."""
+        if self.stamp is not None:
+            try:
+                changed = file_stamp(self.path) != tuple(self.stamp)
+            except FileNotFoundError:
+                raise FormatError(f"{self.path}: {self.where}: the file was removed after it was opened") from None
+            if changed:
+                raise FormatError(
+                    f"{self.path}: {self.where}: the file changed after it was opened with preload=False; read it again"
+                )
+        where = f"{self.where} [{self.name}]"
+        with guard(self.path, where):
+            ds = handle(self.path)[self.name]
+            if not isinstance(ds, h5py.Dataset):
+                raise FormatError(f"{self.path}: {where}: is a {type(ds).__name__}, not a dataset")
+            data = ds[()]
+        data = check_array(np.asarray(data), self.role, self.path, where)
+        if data.shape != self.shape or data.dtype != self.dtype:
+            raise FormatError(
+                f"{self.path}: {where}: stored {data.dtype} {data.shape}, "
+                f"the file's tables say {self.dtype} {self.shape}"
+            )
+        return data
+
+    def __repr__(self) -> str:
+        return f"<H5LazyArray {self.path}:{self.name} {self.shape}>"
