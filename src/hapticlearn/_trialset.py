@@ -521,11 +521,16 @@ class TrialSet:
         return pd.DataFrame(rows)
 
     # -- files and display ------------------------------------------------------------------
-    def save(self, fname: str | Path, *, overwrite: bool = False) -> Path:
-        """Write to the hapticlearn HDF5 format (``docs/format.md``), atomically."""
-        from .io import write_trialset
+    def save(self, fname: str | Path, *, overwrite: bool = False, compression: str | None = "default") -> Path:
+        """Write to the hapticlearn HDF5 format (``docs/format.md``), atomically.
 
-        return write_trialset(self, fname, overwrite=overwrite)
+        ``compression``: ``"lzf"``, ``"gzip"``, ``"none"``/``None``; ``"default"`` is the measured default
+        (``hapticlearn.io.DEFAULT_COMPRESSION``).
+        """
+        from .io import DEFAULT_COMPRESSION, write_trialset
+
+        filt = DEFAULT_COMPRESSION if compression == "default" else compression
+        return write_trialset(self, fname, overwrite=overwrite, compression=filt)
 
     @classmethod
     def from_arrays(
