@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import collections
+import io
 import os
 import pickle
 import pickletools
+import re
 
 import numpy as np
 import pytest
@@ -117,3 +120,172 @@ def test_loader_refuses_a_tampered_dataset(shared_datasets, tmp_path):
     with pytest.raises(UnsafePickleError, match="static_feature_absorbent_HOLD_FOR_10_SECONDS.pkl"):
         load_phac2_penn_features(tmp_path)
     assert not marker.exists()
+
+
+# -- numpy states: only plain dtypes, arrays rebuilt from their raw bytes ------------------------------------------
+class _Reduce:
+    """Pickles as ``func(*args)`` then ``BUILD state``: how a crafted file hands numpy a state of its choosing."""
+
+    def __init__(self, func, args, state) -> None:
+        self.func, self.args, self.state = func, args, state
+
+
+class _PennStylePickler(pickle.Pickler):
+    """Writes arrays as Python 2 numpy did: ``_reconstruct`` + a state whose data is a latin-1 str."""
+
+    def reducer_override(self, obj):
+        if isinstance(obj, _Reduce):
+            return obj.func, obj.args, obj.state
+        if isinstance(obj, np.ndarray):
+            fortran = bool(obj.flags.f_contiguous and not obj.flags.c_contiguous)
+            raw = obj.tobytes(order="F" if fortran else "C").decode("latin1")
+            return _reconstruct, (np.ndarray, (0,), "b"), (1, obj.shape, obj.dtype, fortran, raw)
+        return NotImplemented
+
+
+try:
+    from numpy._core.multiarray import _reconstruct
+except ImportError:  # pragma: no cover - numpy 1.x
+    from numpy.core.multiarray import _reconstruct
+
+
+def _penn_dumps(obj, protocol: int = 2) -> bytes:
+    buf = io.BytesIO()
+    _PennStylePickler(buf, protocol=protocol).dump(obj)
+    return buf.getvalue().replace(b"cnumpy._core.multiarray\n_reconstruct\n", b"cnumpy.core.multiarray\n_reconstruct\n")
+
+
+def _array_with(dtype_spec, dtype_state, raw: str, shape=(1,)) -> bytes:
+    dtype = _Reduce(np.dtype, (dtype_spec, False, True), dtype_state)
+    return _penn_dumps(_Reduce(_reconstruct, (np.ndarray, (0,), "b"), (1, shape, dtype, False, raw)))
+
+
+def test_penn_style_arrays_round_trip_exactly():
+    data = collections.defaultdict(dict)
+    data["train"] = {
+        "features": np.arange(12.0).reshape(4, 3) / 7,
+        "names": np.array([b"acrylic_211_01", b"x"], dtype="S32"),
+        "ids": np.asfortranarray(np.arange(6, dtype="<i8").reshape(2, 3)),
+        "big_endian": np.array([1.5, -2.0], dtype=">f4"),
+        "empty": np.zeros((0, 47)),
+    }
+    for protocol in (0, 1, 2):
+        out = load_penn_pickle(_penn_dumps(data, protocol))
+        assert type(out) is collections.defaultdict and out.default_factory is dict
+        for key, want in data["train"].items():
+            got = out["train"][key]
+            assert type(got) is np.ndarray and got.dtype == want.dtype and got.shape == want.shape, key
+            assert got.tobytes(order="A") == want.tobytes(order="A"), key
+            assert got.flags.f_contiguous == want.flags.f_contiguous, key
+            assert got.flags.writeable and got.flags.owndata, key
+
+
+@pytest.mark.parametrize(
+    "spec, state, match",
+    [  # an object field backed by the file's bytes: element access would dereference them as a pointer
+        ("V8", (3, "|", None, ("a",), {"a": (np.dtype("O"), 0)}, 8, 8, 63), "dtype 'V8' is not one of the plain"),
+        ("f8", (3, "|", None, ("a",), {"a": (np.dtype("O"), 0)}, 8, 8, 63), "dtype 'O8' is not one of the plain"),
+        ("f8", (3, "<", None, ("a",), {"a": (np.dtype("f8"), 1000)}, 8, 8, 0), "not the plain state"),  # offset > size
+        ("f8", (3, "<", None, None, None, 64, 8, 0), "not the plain state"),  # item size beyond the data's
+        ("f8", (3, "<", (np.dtype("f8"), (4,)), None, None, -1, -1, 0), "not the plain state"),  # a subarray
+        ("f8", (3, "<", None, None, None, -1, -1, 63), "not the plain state"),  # object flags
+        ("f8", (3, "=", None, None, None, -1, -1, 0), "not the plain state"),
+        ("f8", (4, "<", None, None, None, -1, -1, 0, {"m": 1}), "not a plain dtype's state"),  # metadata
+        ("O", (3, "|", None, None, None, -1, -1, 63), "dtype 'O' is not one of the plain"),
+        ("M8[s]", (4, "<", None, None, None, -1, -1, 0, {}), "is not one of the plain"),
+        ("f8,i8", None, "is not one of the plain"),
+    ],
+)
+def test_crafted_dtype_states_are_refused(spec, state, match):
+    with pytest.raises(UnsafePickleError, match=re.escape(match) if "'" in match else match):
+        load_penn_pickle(_array_with(spec, state, "A" * 8))
+
+
+@pytest.mark.parametrize(
+    "state, match",
+    [
+        ((1, (2,), "dtype", False, "A" * 16), "is not a numpy.dtype"),
+        ((1, (3,), "DT", False, "A" * 16), r"16 bytes of data for shape \(3,\) of <f8 \(24 bytes expected\)"),
+        ((1, (-1,), "DT", False, ""), "integers >= 0"),
+        ((1, (2**62, 2**62), "DT", False, ""), r"\(\d+ bytes expected\)"),
+        ((1, (2.0,), "DT", False, "A" * 16), "integers >= 0"),
+        ((1, (1,) * 33, "DT", False, "A" * 8), "at most 32"),
+        ((1, (1,), "DT", 2, "A" * 8), "is_fortran 2"),
+        ((1, (1,), "DT", False, ["A"]), "object arrays are refused"),
+        ((1, (1,), "DT", False, "\u20ac" * 8), "beyond latin-1"),
+        ((2, (1,), "DT", False, "A" * 8), "is not \\(1, shape"),
+        (((1,), "DT", False, "A" * 8), "is not \\(1, shape"),
+    ],
+)
+def test_crafted_array_states_are_refused(state, match):
+    dtype = _Reduce(np.dtype, ("f8", False, True), (3, "<", None, None, None, -1, -1, 0))
+    state = tuple(dtype if v == "DT" else v for v in state)
+    with pytest.raises(UnsafePickleError, match=match):
+        load_penn_pickle(_penn_dumps(_Reduce(_reconstruct, (np.ndarray, (0,), "b"), state)))
+
+
+@pytest.mark.parametrize(
+    "payload, match",
+    [
+        (b"\x80\x02cnumpy\nndarray\nK\x01\x85R.", "only be named as the type argument"),  # ndarray(1) with a buffer
+        (b"\x80\x02cnumpy.core.multiarray\n_reconstruct\ncnumpy\ndtype\nK\x00\x85U\x01b\x87R.", "only rebuild numpy"),
+        (b"\x80\x02cnumpy\ndtype\n)\x81.", "NEWOBJ"),  # NEWOBJ would skip the checks of __init__
+        (b"\x80\x02cnumpy\ndtype\n}U\x04nameU\x01xsb.", "AttributeError"),  # BUILD on a stand-in: no attributes
+        (b"\x80\x02ccollections\ndefaultdict\ncnumpy\ndtype\n\x85R.", "factory is not dict"),
+        (b"\x80\x02cnumpy\ndtype\n.", "not data the Penn files hold"),  # the stand-in itself as the result
+        (b"\x80\x02]q\x00h\x00a.", "contains itself"),
+        (b"\x80\x02" + b"]" * 200 + b"a" * 199 + b".", "nested deeper than 100"),
+        (b"\x80\x02K\x01", "exhausted before seeing STOP"),  # truncated
+        (b"\x80\x04\x8e\x00\x00\x00\x00\x00\x00\x00\x01.", "not a valid pickle"),  # 2**56 bytes declared, none given
+        (b"\x80\x02h\x07.", "not a valid pickle"),  # BINGET of nothing
+        (b"\x80\x02\x82\x01.", "not a valid pickle"),  # an unregistered extension code
+    ],
+)
+def test_malformed_streams_give_one_documented_error(payload, match):
+    with pytest.raises(pickle.UnpicklingError, match=match) as err:
+        load_penn_pickle(payload)
+    assert str(err.value).startswith("<bytes>: ")
+
+
+def test_a_plain_dtype_alone_loads_as_that_dtype():
+    assert load_penn_pickle(b"\x80\x02cnumpy\ndtype\nU\x02f8K\x00K\x01\x87R.") == np.dtype("f8")
+
+
+def test_oversized_files_are_refused_before_reading(tmp_path, monkeypatch):
+    from hapticlearn.datasets import _safe_pickle
+
+    path = tmp_path / "big.pkl"
+    path.write_bytes(b"\x80\x02N." + b"\x00" * 100)
+    monkeypatch.setattr(_safe_pickle, "MAX_PICKLE_BYTES", 50)
+    with pytest.raises(pickle.UnpicklingError, match=f"{re.escape(str(path))}: 104 bytes is larger than the 50"):
+        load_penn_pickle(path)
+
+
+def _sha256sums(folder) -> dict[str, str]:
+    sums = {}
+    for line in (folder / "SHA256SUMS").read_text().splitlines():
+        digest, _, rel = line.partition("  ")
+        sums[rel.strip().lstrip("*")] = digest
+    return sums
+
+
+def test_every_real_pickle_loads_bit_identically_to_numpys_own_unpickling(shared_datasets):
+    """All 100 Penn files: same containers, keys, dtypes, shapes, flags and bytes as a plain ``pickle.load``
+    (run here only on files whose sha256 matches the checked list)."""
+    import hashlib
+
+    folder = shared_datasets / PHAC2
+    sums = _sha256sums(folder)
+    files = [rel for rel in get_dataset_info(PHAC2).files if rel.endswith(".pkl")]
+    assert len(files) == 100
+    for rel in files:
+        data = (folder / rel).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == sums[rel], rel
+        ours, theirs = load_penn_pickle(folder / rel), pickle.loads(data, encoding="latin1")
+        assert type(ours) is type(theirs) is collections.defaultdict and sorted(ours) == ["test", "train"], rel
+        for split in ("train", "test"):
+            assert list(ours[split]) == list(theirs[split]), rel
+            for key, want in theirs[split].items():
+                got = ours[split][key]
+                assert type(got) is np.ndarray and got.dtype == want.dtype and got.shape == want.shape, (rel, key)
+                assert got.strides == want.strides and got.tobytes() == want.tobytes(), (rel, key)
