@@ -20,6 +20,18 @@ def compile_pattern(pattern: str | None, where: str) -> re.Pattern[str] | None:
         raise ImportValidationError(where, None, "pattern", f"not a regular expression: {err}") from None
 
 
+def inside(base: Path, name: str, file: str, row: int | None, fld: str) -> Path:
+    """``base / name``, which must resolve inside ``base`` (no ``../``, no absolute path or link leading out)."""
+    path = base / name
+    try:
+        path.resolve().relative_to(base.resolve())
+    except (ValueError, OSError, RuntimeError):
+        raise ImportValidationError(
+            file, row, fld, f"{name!r} leads outside the folder {str(base)!r}; files must be inside it"
+        ) from None
+    return path
+
+
 def info_from_name(name: str, pattern: re.Pattern[str] | None, file: str) -> dict[str, str]:
     """Named groups of ``pattern`` matched against a file name (``trial``, ``object``, ``ep``, meta)."""
     if pattern is None:
@@ -59,7 +71,11 @@ def file_infos(
         for i, name in enumerate(table.columns["file"].tolist()):
             info = {c: str(table.columns[c][i]).strip() for c in table.header if c != "file"}
             info = {k: v for k, v in info.items() if v}
-            path = folder / str(name).strip()
+            try:
+                path = inside(folder, str(name).strip(), table.file, int(table.lines[i]), "file")
+            except ImportValidationError as err:
+                collector.problem(err, info.get("trial", ""), info.get("object", ""))
+                continue
             if not path.exists():
                 collector.problem(
                     ImportValidationError(table.file, int(table.lines[i]), "file", f"no such file {str(path)!r}"),

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import os
+import re
 import zipfile
+import zlib
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -16,6 +18,7 @@ from .._trialset import TrialSet
 from ..utils import progress
 from ._import_assemble import Piece, import_trials
 from ._import_errors import Collector, ImportReport, ImportValidationError
+from ._import_files import inside
 from ._import_labels import labels_of
 from ._import_mapping import ModalitySpec, check_columns, positive, str_list
 from ._import_signals import signals_from_columns
@@ -38,6 +41,9 @@ NPZ_OPTIONS = (
     "time_unit",
     "sfreq",
 )
+
+
+_INDEX = re.compile(r" *[+-]?[0-9]{1,18} *")
 
 
 @dataclass
@@ -71,6 +77,15 @@ def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_Arr
             raise ImportValidationError(
                 where, None, f"{where_key}.{unknown[0]}", f"unknown key; allowed: {sorted(allowed)}"
             )
+        for what, value in (("key", body.get("key", name)), ("time", body.get("time"))):
+            if value is not None and (not isinstance(value, (str, int)) or isinstance(value, bool) or value == ""):
+                raise ImportValidationError(
+                    where, None, f"{where_key}.{what}", f"expected an array name, got {value!r}"
+                )
+        if not isinstance(body.get("samples_first", False), bool):
+            raise ImportValidationError(
+                where, None, f"{where_key}.samples_first", f"expected true or false, got {body['samples_first']!r}"
+            )
         key = str(body.get("key", name))
         if key in keys:
             raise ImportValidationError(
@@ -95,43 +110,104 @@ def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_Arr
         )
         if modality.sfreq is None and modality.time is None:
             raise ImportValidationError(where, None, where_key, "no sampling rate: give sfreq or a time array")
-        out.append(_ArraySpec(modality, key, bool(body.get("samples_first", False))))
+        out.append(_ArraySpec(modality, key, body.get("samples_first", False)))
     return out
 
 
+#: The largest ``.npy`` header read (bytes), as NumPy's own default.
+MAX_HEADER_BYTES = 10_000
+#: The largest array read from an archive (bytes, 8 GiB): a header declaring more is refused before
+#: anything is allocated.
+MAX_ARRAY_BYTES = 2**33
+_ZIP_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, OSError, EOFError, ValueError)
+_ZIP_ERRORS += (NotImplementedError, RuntimeError)  # an unknown compression method; an encrypted member
+
+
+def _read_npy(fp: Any, size: int, path: Path, key: str) -> np.ndarray:
+    """One ``.npy`` member: header parsed with a bounded size, declared size checked before allocating."""
+    try:
+        version = np.lib.format.read_magic(fp)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fp, max_header_size=MAX_HEADER_BYTES)
+        elif version in ((2, 0), (3, 0)):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fp, max_header_size=MAX_HEADER_BYTES)
+        else:
+            raise ValueError(f"unknown .npy format version {version}")
+    except Exception as err:  # NumPy's header parser raises ValueError, SyntaxError, TokenError, ... on junk
+        raise ImportValidationError(
+            path, None, key, f"not a readable .npy array ({type(err).__name__}: {err})"
+        ) from None
+    if dtype.hasobject:
+        raise ImportValidationError(path, None, key, "array of Python objects: not read (allow_pickle=False)")
+    if dtype.kind not in "fiub":
+        raise ImportValidationError(path, None, key, f"array of type {dtype} holds no numbers")
+    count = 1
+    for n in shape:
+        count *= int(n)
+    nbytes = count * dtype.itemsize
+    if nbytes > MAX_ARRAY_BYTES:
+        raise ImportValidationError(
+            path, None, key, f"header declares shape {shape} ({nbytes} bytes), over the {MAX_ARRAY_BYTES} bytes read"
+        )
+    header_end = fp.tell()
+    if size - header_end != nbytes:
+        raise ImportValidationError(
+            path, None, key, f"header declares shape {shape} ({nbytes} bytes) but the array holds {size - header_end}"
+        )
+    raw = fp.read(nbytes)
+    if len(raw) != nbytes:
+        raise ImportValidationError(path, None, key, f"truncated: {len(raw)} of {nbytes} bytes")
+    return np.frombuffer(raw, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+
+
 class _Archives:
-    """The open ``.npz`` file (one at a time) with its arrays cached, so stacked files are read once."""
+    """The open ``.npz`` file (one at a time) with its arrays cached, so stacked files are read once.
+
+    Read with :mod:`zipfile` and NumPy's bounded header parser, so a corrupt or hostile archive is
+    an :class:`ImportValidationError` naming it, never a MemoryError or a parser's exception.
+    """
 
     def __init__(self) -> None:
         self.path: str | None = None
-        self.npz: Any = None
+        self.zip: zipfile.ZipFile | None = None
+        self.members: dict[str, zipfile.ZipInfo] = {}
         self.arrays: dict[str, np.ndarray] = {}
 
     def open(self, path: Path) -> list[str]:
         if self.path != str(path):
             self.close()
             try:
-                npz = np.load(path, allow_pickle=False)
-            except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError, AttributeError) as err:
+                with open(path, "rb") as f:
+                    magic = f.read(6)
+                if magic == b"\x93NUMPY":
+                    raise ImportValidationError(path, None, "", "not an .npz archive (a single .npy array?)")
+                zf = zipfile.ZipFile(path)
+            except _ZIP_ERRORS as err:
                 raise ImportValidationError(path, None, "", f"not a readable .npz archive ({err})") from None
-            if not isinstance(npz, np.lib.npyio.NpzFile):  # a plain .npy file
-                raise ImportValidationError(path, None, "", "not an .npz archive (a single .npy array?)")
-            self.path, self.npz = str(path), npz
-        return list(self.npz.files)
+            self.members = {}
+            for info in zf.infolist():
+                key = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+                self.members[key] = info
+            self.path, self.zip = str(path), zf
+        return list(self.members)
 
     def get(self, path: Path, key: str) -> np.ndarray:
         self.open(path)
         if key not in self.arrays:
+            info = self.members.get(key)
+            if info is None:
+                raise ImportValidationError(path, None, key, "missing channel: no such array in the archive")
             try:
-                self.arrays[key] = np.asarray(self.npz[key])
-            except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError) as err:
+                with self.zip.open(info) as fp:
+                    self.arrays[key] = _read_npy(fp, info.file_size, path, key)
+            except _ZIP_ERRORS as err:
                 raise ImportValidationError(path, None, key, f"cannot read this array ({err})") from None
         return self.arrays[key]
 
     def close(self) -> None:
-        if self.npz is not None:
-            self.npz.close()
-        self.path, self.npz, self.arrays = None, None, {}
+        if self.zip is not None:
+            self.zip.close()
+        self.path, self.zip, self.members, self.arrays = None, None, {}, {}
 
 
 def _array(
@@ -167,17 +243,16 @@ def _row_pieces(
     name = row[fc].strip()
     if not name:
         raise ImportValidationError(meta_file, line, fc, "empty file name")
-    path = base / name
+    path = inside(base, name, meta_file, line, fc)
     file = str(path)
     if not path.is_file():
         raise ImportValidationError(meta_file, line, fc, f"no such file {file!r}")
     ic = spec.index_column
     index = None
     if ic is not None:
-        try:
-            index = int(row[ic].strip())
-        except ValueError:
-            raise ImportValidationError(meta_file, line, ic, f"not an integer index: {row[ic]!r}") from None
+        if _INDEX.fullmatch(row[ic]) is None:
+            raise ImportValidationError(meta_file, line, ic, f"not an integer index: {row[ic]!r}")
+        index = int(row[ic])
     names = archives.open(path)
     expected = [a.key for a in arrays] + [a.modality.time for a in arrays if a.modality.time is not None]
     check_columns(names, expected, spec.ignore, file, row=None)

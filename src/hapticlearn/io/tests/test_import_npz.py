@@ -155,3 +155,64 @@ def test_skip_keeps_good_trials_and_reports(tmp_path):
     assert Path(frame["file"][0]).name == "t1_hold.npz" and frame["field"][0] == "pdc[0]"
     assert frame["row"].tolist() == [0, 4]  # sample 0 of the archive; line 4 of meta.csv
     assert "skipped with trial 't1'" in frame["reason"][1]
+
+
+# -- hostile archives (issue 14): bounded headers, declared sizes, paths inside the folder --------------------
+def _npy_bytes(header: bytes, body: bytes = b"") -> bytes:
+    """A version 1.0 ``.npy`` member with a hand-written header (padded as NumPy pads it)."""
+    pad = 64 - (10 + len(header) + 1) % 64
+    header = header + b" " * pad + b"\n"
+    return b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header + body
+
+
+def _zip(path: Path, members: dict[str, bytes]) -> None:
+    import zipfile
+
+    with zipfile.ZipFile(path, "w") as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+
+
+@pytest.mark.parametrize(
+    ("member", "reason"),
+    [
+        (_npy_bytes(b"{'descr': '<f8', 'fortran_order': False, 'shape': (8796093022208,), }"), "bytes), over the"),
+        (
+            _npy_bytes(b"{'descr': '<f8', 'fortran_order': False, 'shape': (2, 10), }", b"\0" * 8),
+            "but the array holds 8",
+        ),
+        (_npy_bytes(b"{'descr': '<f8', 'fortran_order': False, 'shape': (2, 10"), "not a readable .npy array"),
+        (_npy_bytes(b"{'descr': '|O', 'fortran_order': False, 'shape': (1,), }", b"\0" * 8), "Python objects"),
+        (b"\x93NUMPY\x09\x00junk", "not a readable .npy array"),
+    ],
+    ids=["2**43 elements", "short body", "corrupt header", "pickled objects", "unknown version"],
+)
+def test_hostile_npy_members_are_documented_errors(tmp_path, member, reason):
+    _zip(
+        tmp_path / "a.npz",
+        {
+            "pdc.npy": member,
+            "pac.npy": _npy_bytes(b"{'descr': '<f8', 'fortran_order': False, 'shape': (3,), }", b"\0" * 24),
+        },
+    )
+    pd.DataFrame({"file": ["a.npz"], "trial": ["t"], "object": ["o"], "ep": ["tap"]}).to_csv(
+        tmp_path / "m.csv", index=False
+    )
+    with pytest.raises(ImportValidationError) as info:
+        import_npz(tmp_path / "m.csv", modalities=MODALITIES)
+    assert (info.value.file, info.value.field) == (str(tmp_path / "a.npz"), "pdc") and reason in info.value.reason
+
+
+def test_metadata_paths_must_stay_inside_the_folder(tmp_path):
+    make_archives(tmp_path)
+    inner = tmp_path / "inner"
+    inner.mkdir()
+    meta = pd.read_csv(tmp_path / "meta.csv")
+    meta["file"] = "../" + meta["file"]
+    meta.to_csv(inner / "meta.csv", index=False)
+    with pytest.raises(ImportValidationError, match=r"'\.\./t0_squeeze\.npz' leads outside the folder") as info:
+        import_npz(inner / "meta.csv", modalities=MODALITIES)
+    assert (info.value.row, info.value.field) == (2, "file")
+    trials, report = import_npz(inner / "meta.csv", modalities=MODALITIES, on_error="skip")
+    assert len(trials) == 0 and report.skipped_trials == ["t0", "t1", "t2"]
+    assert sum("leads outside" in s.reason for s in report.skipped) == 6 == len(report.skipped)
