@@ -35,6 +35,8 @@ def guard(path: str, where: str) -> Iterator[None]:
         raise
     except Exception as err:  # h5py raises OSError/KeyError/RuntimeError/TypeError… on damage
         detail = str(err).splitlines()[0][:300] if str(err) else ""
+        if isinstance(err, OSError) and "filter returned failure" in detail:
+            detail += ": the Fletcher32 checksum does not match or a compressed chunk is damaged"
         raise FormatError(f"{path}: {where}: {type(err).__name__}: {detail}") from None
 
 

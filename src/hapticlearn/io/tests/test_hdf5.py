@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import h5py
 import numpy as np
 import pandas as pd
@@ -11,7 +17,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from hapticlearn import Signal, Trial, TrialSet, read_trialset
-from hapticlearn.io import FormatError, H5LazyArray, write_trialset
+from hapticlearn.io import DEFAULT_COMPRESSION, SCHEMA_VERSION, FormatError, H5LazyArray, write_trialset
 from hapticlearn.sim import make_demo_trials
 
 names = st.text(st.characters(codec="utf-8", exclude_characters="/\x00"), min_size=1, max_size=8).filter(
@@ -239,3 +245,212 @@ def test_text_with_nul_characters_round_trips_in_label_tables(tmp_path):
     assert back.objects.loc["o", "category"] == "a\x00b" and back.objects.loc["o", "name"] == '"quoted" \\ text'
     with pytest.raises(ValueError, match="without NUL"):
         Trial({}, trial_id="t\x00", object_id="o")
+
+
+# -- version 1 files, plain-h5py layout, compression, checksums ----------------------------------
+V1_FIXTURE = Path(__file__).parent / "data" / "v1_small.h5"
+
+
+def _v1_fixture_contents() -> TrialSet:
+    """The TrialSet that the schema-1 writer saved as ``data/v1_small.h5`` (same seed, same code)."""
+    rng = np.random.default_rng(0)
+    trials = []
+    for i, obj in enumerate(["cork", "foam", "cork"]):
+        sig = {
+            "squeeze": {
+                "biotac0": Signal(
+                    rng.integers(0, 4000, (3, 20)).astype(float), 100.0, ["PDC", "TDC", "E1"], ["counts"] * 3, "biotac"
+                ),
+                "biotac0_pac": Signal(rng.normal(size=(1, 40)), 2200.0, ["PAC"], ["counts"], "biotac"),
+            },
+            "slide": {"gripper": Signal(rng.normal(size=(2, 10)), 50.0, ["width", "force"], ["m", "N"], "")},
+        }
+        images = {"tactile": rng.integers(0, 255, (4, 5), dtype=np.uint8)} if i == 0 else {}
+        meta = {"trial_index": i, "speed": 0.5 * i, "finger": "index", "ok": bool(i % 2)}
+        trials.append(Trial(sig, trial_id=f"{obj}_t{i:02d}", object_id=obj, images=images, meta=meta))
+    objects = pd.DataFrame(
+        {"category": ["natural", None], "hardness": [2, 5], "stiffness": [0.25, 1.5]}, index=["cork", "foam"]
+    )
+    adjectives = pd.DataFrame({"soft": [0, 1], "porous": [1, 1]}, index=["cork", "foam"], dtype=np.int8)
+    return TrialSet(
+        trials,
+        objects=objects,
+        multilabels={"adjectives": adjectives},
+        object_images={"foam": {"front": rng.integers(0, 255, (3, 3, 3), dtype=np.uint8)}},
+        provenance={"source": "hapticlearn v1 fixture", "licence": "CC0"},
+    )
+
+
+def _assert_same(a: TrialSet, b: TrialSet) -> None:
+    assert a == b
+    pd.testing.assert_frame_equal(a.objects, b.objects)
+    assert a.multilabels.keys() == b.multilabels.keys()
+    for task in a.multilabels:
+        pd.testing.assert_frame_equal(a.multilabels[task], b.multilabels[task])
+    assert a.provenance == b.provenance
+    assert [t.meta for t in a] == [t.meta for t in b]
+    assert all(type(x.meta[k]) is type(y.meta[k]) for x, y in zip(a, b) for k in x.meta)
+
+
+@pytest.mark.parametrize("preload", [True, False])
+def test_version_1_file_reads_identically(preload, tmp_path):
+    with h5py.File(V1_FIXTURE) as f:
+        assert int(f.attrs["schema_version"]) == 1
+    expected = _v1_fixture_contents()
+    v1 = read_trialset(V1_FIXTURE, preload=preload)
+    _assert_same(v1.load(), expected)
+    np.testing.assert_array_equal(v1.object_image("foam", "front"), expected.object_image("foam", "front"))
+    again = read_trialset(v1.save(tmp_path / "v2.h5"), preload=preload)  # and converts to version 2 exactly
+    _assert_same(again.load(), expected)
+    with h5py.File(tmp_path / "v2.h5") as f:
+        assert f.attrs["schema_version"] == SCHEMA_VERSION == 2
+
+
+def test_version_2_is_readable_with_plain_h5py(tmp_path):
+    ts = _v1_fixture_contents()
+    path = ts.save(tmp_path / "plain.h5")
+    with h5py.File(path) as f:
+        assert f["trials/trial_id"].asstr()[()].tolist() == ["cork_t00", "foam_t01", "cork_t02"]
+        assert f["objects/object_id"].asstr()[()].tolist() == ["cork", "foam"]
+        assert f["objects/columns/hardness"][()].tolist() == [2, 5]
+        assert f["objects/columns/category"].asstr()[()].tolist() == ["natural", ""]
+        assert f["objects/columns/category"].attrs["missing"].tolist() == [False, True]
+        assert f["multilabels/adjectives/columns/porous"][()].tolist() == [1, 1]
+        assert f["signals/modality"].asstr()[()].tolist()[:3] == ["biotac0", "biotac0_pac", "gripper"]
+        assert len(f["channel_sets/ch_names"]) == 3  # deduplicated: 9 signals, 3 distinct channel lists
+        np.testing.assert_array_equal(f["arrays/s0000001"][()], ts[0].signal("squeeze", "biotac0_pac").data)
+        assert all(f["arrays"][k].fletcher32 for k in f["arrays"])
+        assert len(f.attrs) == 3  # format, schema_version, hapticlearn_version: no per-trial attributes
+
+
+@pytest.mark.parametrize("compression", ["gzip", "lzf", "none", None])
+def test_every_compression_round_trips(compression, tmp_path):
+    ts = _v1_fixture_contents()
+    path = ts.save(tmp_path / "c.h5", compression=compression)
+    with h5py.File(path) as f:
+        assert f["arrays/s0000000"].compression == (None if compression in ("none", None) else compression)
+    _assert_same(read_trialset(path), ts)
+
+
+def test_default_compression_and_bad_filter(tmp_path):
+    ts = _v1_fixture_contents()
+    with h5py.File(ts.save(tmp_path / "d.h5")) as f:
+        assert f["arrays/s0000000"].compression == DEFAULT_COMPRESSION == "lzf"
+    with pytest.raises(ValueError, match="compression must be one of"):
+        ts.save(tmp_path / "e.h5", compression="zstd")
+    assert not (tmp_path / "e.h5").exists()
+
+
+def _flip_byte_in_chunk(path, name: str, position: int) -> None:
+    with h5py.File(path) as f:
+        offset = f[name].id.get_chunk_info(0).byte_offset
+    with open(path, "r+b") as fh:
+        fh.seek(offset + position)
+        byte = fh.read(1)
+        fh.seek(offset + position)
+        fh.write(bytes([byte[0] ^ 0x01]))
+
+
+@pytest.mark.parametrize("preload", [True, False])
+def test_flipped_sample_byte_is_caught_by_the_checksum(preload, tmp_path):
+    path = _v1_fixture_contents().save(tmp_path / "f.h5", compression="none")
+    _flip_byte_in_chunk(path, "arrays/s0000001", 100)  # a finite sample stays finite: only the checksum sees it
+    with pytest.raises(FormatError, match="f.h5: trial 'cork_t00', EP 'squeeze', modality 'biotac0_pac'.*Fletcher32 checksum"):
+        _ = read_trialset(path, preload=preload)[0].signal("squeeze", "biotac0_pac").data
+
+
+def test_flipped_metadata_byte_is_caught_by_the_checksum(tmp_path):
+    path = _v1_fixture_contents().save(tmp_path / "m.h5")
+    _flip_byte_in_chunk(path, "trials/meta", 3)
+    with pytest.raises(FormatError, match="m.h5: trials/meta: OSError.*Fletcher32 checksum"):
+        read_trialset(path, preload=False)
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda f: f.attrs.__setitem__("schema_version", 1.9), "'schema_version' must be an integer"),
+        (lambda f: f.attrs.__setitem__("schema_version", "2"), "'schema_version' must be an integer"),
+        (lambda f: f["trials/meta"].__setitem__(0, b"[" * 60), "trials/meta: JSON nested 6. deep, at most 2"),
+        (lambda f: f["channel_sets/ch_names"].__setitem__(0, b'["a","a","b"]'), "channel names must be unique"),
+        (lambda f: f["signals/sfreq"].__setitem__(0, np.nan), "sfreq must be a positive number"),
+        (lambda f: f["signals/trial"].__setitem__(0, 99), "signals/trial: row numbers must lie in"),
+        (lambda f: f["images/dtype"].__setitem__(0, b"|b1"), "images/dtype: row 0: '|b1' is not an int"),
+    ],
+)
+def test_schema_violations_are_format_errors(edit, message, tmp_path):
+    path = _v1_fixture_contents().save(tmp_path / "s.h5")
+    _edit(path, edit)
+    with pytest.raises(FormatError, match=message):
+        read_trialset(path)
+
+
+def test_dangling_link_and_duplicate_column_name(tmp_path):
+    path = _v1_fixture_contents().save(tmp_path / "l.h5")
+
+    def dangle(f):
+        del f["arrays/s0000002"]
+        f["arrays/s0000002"] = h5py.SoftLink("/nowhere")
+
+    _edit(path, dangle)
+    with pytest.raises(FormatError, match="l.h5: arrays/s0000002: KeyError"):
+        read_trialset(path)
+    path = _v1_fixture_contents().save(tmp_path / "c.h5")
+    _edit(path, lambda f: f["objects/column_names"].__setitem__(1, b"category"))
+    with pytest.raises(FormatError, match="objects/column_names: a column is listed twice"):
+        read_trialset(path)
+
+
+# -- atomic and exclusive saves ------------------------------------------------------------------
+_SAVE_SCRIPT = """
+import sys, time
+from hapticlearn.sim import make_demo_trials
+ts = make_demo_trials(n_objects=int(sys.argv[2]), n_trials=2, random_state=0)
+start = float(sys.argv[3])
+while time.time() < start:
+    time.sleep(0.001)
+try:
+    ts.save(sys.argv[1], compression="none")
+    print("saved")
+except FileExistsError as err:
+    print("refused", err)
+"""
+
+
+def test_concurrent_exclusive_saves_one_wins_the_other_is_refused(tmp_path):
+    target = tmp_path / "race.h5"
+    start = time.time() + 3.0
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _SAVE_SCRIPT, str(target), str(n), str(start)], stdout=subprocess.PIPE, text=True
+        )
+        for n in (2, 3)
+    ]
+    outs = [p.communicate(timeout=120)[0].strip() for p in procs]
+    assert sorted(o.split()[0] for o in outs) == ["refused", "saved"], outs
+    assert all("race.h5" in o for o in outs if o.startswith("refused"))
+    winner = (2, 3)[[o.startswith("saved") for o in outs].index(True)]
+    assert read_trialset(target).n_objects == winner
+    assert [p.name for p in tmp_path.iterdir()] == ["race.h5"]  # no temp file left by the loser
+
+
+def test_killed_save_leaves_old_file_and_next_save_cleans_its_temp_file(tmp_path):
+    target = make_demo_trials(n_objects=2, n_trials=1).save(tmp_path / "k.h5")
+    before = target.read_bytes()
+    script = (
+        "import sys; from hapticlearn.sim import make_demo_trials;"
+        "make_demo_trials(n_objects=60, n_trials=40, random_state=0).save(sys.argv[1], overwrite=True)"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script, str(target)])
+    deadline = time.time() + 120
+    while not list(tmp_path.glob(".k.h5.*.tmp")) and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.01)
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    stale = list(tmp_path.glob(".k.h5.*.tmp"))
+    assert len(stale) == 1 and f".{proc.pid}." in stale[0].name
+    assert target.read_bytes() == before
+    make_demo_trials(n_objects=2, n_trials=2).save(target, overwrite=True)
+    assert [p.name for p in tmp_path.iterdir()] == ["k.h5"]
+    assert len(read_trialset(target)) == 4
