@@ -355,7 +355,8 @@ def _flip_byte_in_chunk(path, name: str, position: int) -> None:
 def test_flipped_sample_byte_is_caught_by_the_checksum(preload, tmp_path):
     path = _v1_fixture_contents().save(tmp_path / "f.h5", compression="none")
     _flip_byte_in_chunk(path, "arrays/s0000001", 100)  # a finite sample stays finite: only the checksum sees it
-    with pytest.raises(FormatError, match="f.h5: trial 'cork_t00', EP 'squeeze', modality 'biotac0_pac'.*Fletcher32 checksum"):
+    message = "f.h5: trial 'cork_t00', EP 'squeeze', modality 'biotac0_pac'.*Fletcher32 checksum"
+    with pytest.raises(FormatError, match=message):
         _ = read_trialset(path, preload=preload)[0].signal("squeeze", "biotac0_pac").data
 
 
