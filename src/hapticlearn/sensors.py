@@ -12,9 +12,20 @@ Users add their own sensors with :func:`register_sensor`.
 
 from __future__ import annotations
 
+import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-__all__ = ["StreamSpec", "SensorSpec", "register_sensor", "get_sensor", "list_sensors"]
+__all__ = ["StreamSpec", "SensorSpec", "register_sensor", "get_sensor", "list_sensors", "channel_key"]
+
+
+def channel_key(name: str) -> str:
+    """A channel name compared loosely: lower case, letters and digits only, ``ele``/``electrode`` read as ``e``.
+
+    So ``pdc``, ``P_DC`` and ``PDC`` are one channel, and ``ele1``, ``electrode_1`` and ``E1`` another.
+    """
+    key = re.sub(r"[^0-9a-z]", "", str(name).lower())
+    return re.sub(r"^(?:electrode|ele)(?=[0-9])", "e", key)
 
 
 @dataclass(frozen=True)
@@ -36,6 +47,11 @@ class StreamSpec:
         if self.sfreq < 0:
             raise ValueError(f"sfreq must be >= 0 Hz, got {self.sfreq}")
 
+    def match(self, names: Sequence[str]) -> list[int | None]:
+        """For each of ``names``, the index of the channel it names (by :func:`channel_key`), or ``None``."""
+        keys = {channel_key(c): i for i, c in enumerate(self.ch_names)}
+        return [keys.get(channel_key(n)) for n in names]
+
 
 @dataclass(frozen=True)
 class SensorSpec:
@@ -53,6 +69,11 @@ class SensorSpec:
         if name not in self.streams:
             raise KeyError(f"sensor {self.name!r} has no stream {name!r}; it has {sorted(self.streams)}")
         return self.streams[name]
+
+    def stream_of(self, modality: str) -> str:
+        """The stream a modality named by convention carries: ``biotac0_pac`` → ``pac``, else the first stream."""
+        suffix = modality.rpartition("_")[2]
+        return suffix if "_" in modality and suffix in self.streams else next(iter(self.streams))
 
 
 _REGISTRY: dict[str, SensorSpec] = {}

@@ -17,6 +17,7 @@ from ._import_errors import Collector, ImportReport, ImportValidationError
 from ._import_files import compile_pattern, file_infos
 from ._import_labels import labels_of
 from ._import_mapping import ModalitySpec, check_columns, check_rates, parse_modalities
+from ._import_sensors import fill_named
 from ._import_signals import segments, signals_from_columns
 from ._import_spec import ImportSpec, resolve_spec
 from ._import_text import read_csv_text
@@ -157,6 +158,7 @@ def import_csv(
     if not folder.is_dir():
         raise ImportValidationError(folder, None, "", "not a folder")
     modalities = parse_modalities(spec.modalities, spec.origin, default_sfreq=spec.sfreq)
+    modalities = fill_named(modalities, spec.origin, spec.time)
     check_rates(modalities, spec.time, spec.origin)
     label_spec = labels_of(spec, folder)
 

@@ -56,6 +56,7 @@ class ModalitySpec:
     sensor: str = ""
     time: str | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    ch_names_given: bool = False
 
 
 def str_list(value: Any, where: str, key: str) -> list[str]:
@@ -92,11 +93,16 @@ def parse_modalities(
     default_sfreq: Any = None,
     column_key: str = "columns",
     extra_keys: Sequence[str] = (),
+    vectors: bool = False,
 ) -> list[ModalitySpec]:
-    """Parse ``{modality: [columns]}`` or ``{modality: {columns: [...], sfreq: ..., ...}}``."""
+    """Parse ``{modality: [columns]}`` or ``{modality: {columns: [...], sfreq: ..., ...}}``.
+
+    With ``vectors`` (tables, whose columns may hold a vector per row) the counts of ``ch_names``
+    and ``units`` are checked later, once the columns' widths are known.
+    """
     if not isinstance(raw, Mapping) or not raw:
         raise ImportValidationError(where, None, "modalities", "give at least one modality: {name: [columns]}")
-    allowed = {column_key, "ch_names", "sfreq", "units", "sensor", "time", *extra_keys}
+    allowed = {column_key, "ch_names", "sfreq", "units", "sensor", "stream", "time", *extra_keys}
     specs: list[ModalitySpec] = []
     seen_columns: dict[str, str] = {}
     for name, body in raw.items():
@@ -105,7 +111,7 @@ def parse_modalities(
             raise ImportValidationError(where, None, key, "modality names must be non-empty and contain no '/'")
         if not isinstance(body, Mapping):
             body = {column_key: body}
-        unknown = sorted(set(body) - allowed)
+        unknown = sorted(set(map(str, body)) - allowed)
         if unknown:
             raise ImportValidationError(where, None, f"{key}.{unknown[0]}", f"unknown key; allowed: {sorted(allowed)}")
         if column_key not in body:
@@ -122,7 +128,7 @@ def parse_modalities(
         ch_names = str_list(body.get("ch_names", columns), where, f"{key}.ch_names")
         units = str_list(body["units"], where, f"{key}.units") if "units" in body else None
         for what, values in (("ch_names", ch_names), ("units", units)):
-            if values is not None and len(values) != len(columns):
+            if values is not None and len(values) != len(columns) and not vectors:
                 raise ImportValidationError(
                     where, None, f"{key}.{what}", f"{len(values)} {what} for {len(columns)} {column_key}"
                 )
@@ -131,6 +137,12 @@ def parse_modalities(
         time = body.get("time")
         if time is not None and not isinstance(time, str):
             raise ImportValidationError(where, None, f"{key}.time", f"expected a column name, got {time!r}")
+        for what in ("sensor", "stream"):
+            if what in body and (not isinstance(body[what], str) or not body[what]):
+                raise ImportValidationError(where, None, f"{key}.{what}", f"expected a name, got {body[what]!r}")
+        extra = {k: body[k] for k in extra_keys if k in body}
+        if "stream" in body:
+            extra["stream"] = body["stream"]
         specs.append(
             ModalitySpec(
                 name=name,
@@ -140,7 +152,8 @@ def parse_modalities(
                 units=units,
                 sensor=str(body.get("sensor", "")),
                 time=time,
-                extra={k: body[k] for k in extra_keys if k in body},
+                extra=extra,
+                ch_names_given="ch_names" in body,
             )
         )
     return specs

@@ -21,6 +21,7 @@ from ._import_errors import Collector, ImportReport, ImportValidationError
 from ._import_files import inside
 from ._import_labels import labels_of
 from ._import_mapping import ModalitySpec, check_columns, positive, str_list
+from ._import_sensors import fill_from_sensor, sensor_stream
 from ._import_signals import signals_from_columns
 from ._import_spec import ImportSpec, fill_column_defaults, resolve_spec
 from ._import_text import read_csv_text
@@ -59,7 +60,7 @@ def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_Arr
     """Parse ``{modality: key}`` or ``{modality: {key, ch_names, units, sensor, sfreq, time, samples_first}}``."""
     if not isinstance(raw, Mapping) or not raw:
         raise ImportValidationError(where, None, "modalities", "give at least one modality: {name: array key}")
-    allowed = {"key", "ch_names", "units", "sensor", "sfreq", "time", "samples_first"}
+    allowed = {"key", "ch_names", "units", "sensor", "stream", "sfreq", "time", "samples_first"}
     out = []
     keys: dict[str, str] = {}
     for name, body in raw.items():
@@ -72,7 +73,7 @@ def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_Arr
             body = {"key": body}
         if not isinstance(body, Mapping):
             raise ImportValidationError(where, None, where_key, f"expected an array key or a table, got {body!r}")
-        unknown = sorted(set(body) - allowed)
+        unknown = sorted(set(map(str, body)) - allowed)
         if unknown:
             raise ImportValidationError(
                 where, None, f"{where_key}.{unknown[0]}", f"unknown key; allowed: {sorted(allowed)}"
@@ -107,7 +108,12 @@ def _parse_npz_modalities(raw: Any, where: str, default_sfreq: Any) -> list[_Arr
             units=units,
             sensor=str(body.get("sensor", "")),
             time=None if body.get("time") is None else str(body["time"]),
+            extra={"stream": body["stream"]} if "stream" in body else {},
+            ch_names_given="ch_names" in body,
         )
+        stream = sensor_stream(modality, where)
+        if modality.sfreq is None and modality.time is None and stream is not None and stream.sfreq > 0:
+            modality.sfreq = stream.sfreq  # the sensor's rate, where neither sfreq nor a time array gives one
         if modality.sfreq is None and modality.time is None:
             raise ImportValidationError(where, None, where_key, "no sampling rate: give sfreq or a time array")
         out.append(_ArraySpec(modality, key, body.get("samples_first", False)))
@@ -275,15 +281,30 @@ def _row_pieces(
         n_ch, n = data.shape
         if n == 0:
             raise ImportValidationError(where, None, a.key, "empty: no samples")
-        ch_names = a.modality.ch_names or [f"ch{j}" for j in range(n_ch)]
+        base_spec = a.modality
+        if base_spec.sensor:
+            base_spec = fill_from_sensor(
+                base_spec,
+                where,
+                n_channels=n_ch,
+                names=None,
+                ch_names_given=base_spec.ch_names_given,
+                has_time=True,  # the rate was settled when the mapping was read
+                fld=a.key,
+            )
+        ch_names = base_spec.ch_names or [f"ch{j}" for j in range(n_ch)]
         if len(ch_names) != n_ch:
             raise ImportValidationError(
                 where, None, a.key, f"missing channels: {n_ch} channels in the array but {len(ch_names)} ch_names"
             )
+        if base_spec.units is not None and len(base_spec.units) != n_ch:
+            raise ImportValidationError(
+                where, None, a.key, f"{n_ch} channels in the array but {len(base_spec.units)} units"
+            )
         fields = [f"{a.key}[{j}]" for j in range(n_ch)]
         columns = dict(zip(fields, data))
         modality = ModalitySpec(
-            a.modality.name, fields, ch_names, a.modality.sfreq, a.modality.units, a.modality.sensor, None
+            a.modality.name, fields, ch_names, a.modality.sfreq, base_spec.units, a.modality.sensor, None
         )
         if a.modality.time is not None:
             t = _array(archives, path, a.modality.time, index, 1, where, (meta_file, line))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ from ._import_errors import Collector, ImportReport, ImportValidationError
 from ._import_files import compile_pattern, file_infos
 from ._import_labels import labels_of
 from ._import_mapping import ModalitySpec, parse_modalities, str_list
+from ._import_sensors import fill_from_sensor
 from ._import_signals import signals_from_columns
 from ._import_spec import CLOCKS, ImportSpec, resolve_spec
 from ._import_values import meta_value
@@ -56,7 +58,7 @@ def _parse_topics(raw: Any, where: str) -> list[ModalitySpec]:
         body.setdefault("fields", ["data"])
         ch_names = body.pop("ch_names", None)
         units = body.pop("units", None)
-        parsed = parse_modalities({modality: body}, where, column_key="fields", extra_keys=("clock",))[0]
+        parsed = parse_modalities({modality: body}, where, column_key="fields", extra_keys=("clock", "stream"))[0]
         topic_clock = parsed.extra.get("clock")
         if topic_clock is not None and topic_clock not in CLOCKS:
             raise ImportValidationError(
@@ -65,6 +67,7 @@ def _parse_topics(raw: Any, where: str) -> list[ModalitySpec]:
         if parsed.name in {s.name for s in specs}:
             raise ImportValidationError(where, None, key, f"modality {parsed.name!r} comes from two topics")
         parsed.extra = {
+            **({"stream": parsed.extra["stream"]} if "stream" in parsed.extra else {}),
             "topic": str(topic),
             "clock": topic_clock,
             "ch_names": None if ch_names is None else str_list(ch_names, where, f"{key}.ch_names"),
@@ -201,7 +204,21 @@ def _read_bag(path: Path, info: Mapping[str, str], spec: ImportSpec, modalities:
                 raise ImportValidationError(file, None, topic, f"empty: no messages during EP {ep!r}")
             data = np.asarray([values[topic][i] for i in idx], dtype=np.float64)
             n_ch = data.shape[1]
-            names = modality.extra["ch_names"] or (
+            units, given = modality.extra["units"], modality.extra["ch_names"]
+            if modality.sensor:  # the profile fills what the mapping leaves out; scalar fields are matched by name
+                scalar = n_ch == len(modality.columns)
+                profiled = fill_from_sensor(
+                    replace(modality, ch_names=modality.extra["ch_names"] or [], units=units),
+                    file,
+                    n_channels=n_ch,
+                    names=[c.rpartition(".")[2] for c in modality.columns] if scalar else None,
+                    ch_names_given=modality.extra["ch_names"] is not None,
+                    has_time=True,
+                    fld=topic,
+                )
+                if profiled.ch_names:
+                    given, units = profiled.ch_names, profiled.units
+            names = given or (
                 modality.columns
                 if n_ch == len(modality.columns)
                 else [f"{modality.columns[0]}[{j}]" for j in range(n_ch)]
@@ -210,7 +227,6 @@ def _read_bag(path: Path, info: Mapping[str, str], spec: ImportSpec, modalities:
                 raise ImportValidationError(
                     file, int(idx[0]), topic, f"{n_ch} values per message but {len(names)} ch_names"
                 )
-            units = modality.extra["units"]
             if units is not None and len(units) != n_ch:
                 raise ImportValidationError(
                     file, int(idx[0]), topic, f"{n_ch} values per message but {len(units)} units"

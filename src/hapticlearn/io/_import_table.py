@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ from ._import_assemble import Piece, import_trials
 from ._import_errors import Collector, ImportReport, ImportValidationError
 from ._import_labels import labels_of
 from ._import_mapping import ModalitySpec, check_columns, check_rates, parse_modalities
+from ._import_sensors import fill_from_sensor, fill_named
 from ._import_signals import signals_from_columns
 from ._import_spec import ImportSpec, fill_column_defaults, resolve_spec
 from ._import_text import read_csv_text
@@ -39,7 +41,8 @@ TABLE_OPTIONS = (
 )
 
 
-def _read_parquet(path: Path) -> tuple[list[str], dict[str, np.ndarray], np.ndarray]:
+def _read_parquet(path: Path, needed: set[str]) -> tuple[list[str], dict[str, np.ndarray], np.ndarray]:
+    """The header and the ``needed`` columns of a Parquet file; a list column becomes ``(n_rows, width)``."""
     try:
         import pyarrow.parquet as pq
     except ImportError as err:  # pragma: no cover - pyarrow is in the 'tables' extra
@@ -51,22 +54,109 @@ def _read_parquet(path: Path) -> tuple[list[str], dict[str, np.ndarray], np.ndar
     pandas_meta = table.schema.pandas_metadata or {}
     index_columns = [c for c in pandas_meta.get("index_columns", []) if isinstance(c, str)]
     if index_columns:  # a pandas index written by DataFrame.to_parquet is not data
-        table = table.drop_columns(index_columns)
+        table = table.drop_columns([c for c in index_columns if c in table.column_names])
     header = [str(c) for c in table.column_names]
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
         raise ImportValidationError(path, None, dup, "duplicate column name")
     columns = {}
-    for name in header:
-        col = table.column(name)
+    for j, name in enumerate(header):
+        if name not in needed:  # unmapped columns listed under 'ignore' are not read
+            continue
+        col = table.column(j)
         try:
-            values = col.to_numpy(zero_copy_only=False)
-        except Exception as err:
+            if _is_vector(col.type):
+                values = _vectors(col, path, name)
+            else:
+                values = col.to_numpy(zero_copy_only=False)
+                if values.dtype.kind not in "fiub":
+                    values = np.fromiter(col.to_pylist(), dtype=object, count=len(col))
+        except ImportValidationError:
+            raise
+        except Exception as err:  # pyarrow's conversions raise ArrowInvalid, ArrowNotImplementedError, ...
             raise ImportValidationError(path, None, name, f"cannot read this column ({err})") from None
-        if values.dtype.kind not in "fiub":
-            values = np.array([None if v is None else v for v in col.to_pylist()], dtype=object)
         columns[name] = values
     return header, columns, np.arange(table.num_rows, dtype=np.int64)
+
+
+def _is_vector(type_: Any) -> bool:
+    import pyarrow as pa
+
+    return pa.types.is_list(type_) or pa.types.is_large_list(type_) or pa.types.is_fixed_size_list(type_)
+
+
+def _vectors(col: Any, path: Path, name: str) -> np.ndarray:
+    """A list column as ``(n_rows, width)`` floats: every non-null list of one length; a null list is a row of NaN."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    value_type = col.type.value_type
+    if not (pa.types.is_integer(value_type) or pa.types.is_floating(value_type) or pa.types.is_boolean(value_type)):
+        raise ImportValidationError(path, None, name, f"a column of vectors of {value_type}: not numbers")
+    col = col.combine_chunks() if hasattr(col, "combine_chunks") else col
+    lengths = pc.fill_null(pc.list_value_length(col), -1).to_numpy(zero_copy_only=False).astype(np.int64)
+    present = lengths >= 0
+    if not present.any():
+        raise ImportValidationError(path, None, name, "every vector in this column is empty (null)")
+    width = int(lengths[present][0])
+    bad = np.flatnonzero(present & (lengths != width))
+    if bad.size:
+        raise ImportValidationError(
+            path,
+            int(bad[0]),
+            name,
+            f"a vector of {lengths[bad[0]]} values where row {int(np.argmax(present))} has {width}",
+        )
+    if width == 0:
+        raise ImportValidationError(path, int(np.argmax(present)), name, "empty vectors: no values")
+    flat = pc.list_flatten(col).cast(pa.float64()).to_numpy(zero_copy_only=False)
+    out = np.full((len(lengths), width), np.nan)
+    out[present] = flat.reshape(-1, width)
+    return out
+
+
+def _expand(
+    modalities: Sequence[ModalitySpec], columns: dict[str, np.ndarray], where: str, file: str
+) -> list[ModalitySpec]:
+    """Modalities with every vector column split into one channel per element (``name[0]``, ``name[1]``, ...).
+
+    Checks the counts of ``ch_names`` and ``units`` against the channels, now that the widths are known.
+    """
+    out = []
+    for m in modalities:
+        cols: list[str] = []
+        for c in m.columns:
+            values = columns[c]
+            if values.ndim == 2:
+                for j in range(values.shape[1]):
+                    columns[f"{c}[{j}]"] = values[:, j]
+                    cols.append(f"{c}[{j}]")
+            else:
+                cols.append(c)
+        vector = len(cols) != len(m.columns) or any(columns[c].ndim == 2 for c in m.columns)
+        ch_names = m.ch_names if m.ch_names_given else cols
+        for what, values in (("ch_names", ch_names), ("units", m.units)):
+            if values is not None and len(values) != len(cols):
+                raise ImportValidationError(
+                    where,
+                    None,
+                    f"modalities.{m.name}.{what}",
+                    f"{len(values)} {what} for {len(cols)} channels in {file}",
+                )
+        m = replace(m, columns=cols, ch_names=list(ch_names))
+        if vector and m.sensor:
+            m = fill_from_sensor(
+                m,
+                file,
+                n_channels=len(cols),
+                names=None,
+                ch_names_given=m.ch_names_given,
+                has_time=True,  # the rate is filled with the other modalities' (fill_named)
+                fld=m.columns[0].partition("[")[0],
+            )
+            m = replace(m, ch_names_given=True)
+        out.append(m)
+    return out
 
 
 def _key(value: Any) -> str:
@@ -202,25 +292,29 @@ def import_table(
     """
     path = Path(path)
     spec = fill_column_defaults(resolve_spec(spec, overrides, importer="import_table", options=TABLE_OPTIONS))
-    modalities = parse_modalities(spec.modalities, spec.origin, default_sfreq=spec.sfreq)
-    check_rates(modalities, spec.time, spec.origin)
+    modalities = parse_modalities(spec.modalities, spec.origin, default_sfreq=spec.sfreq, vectors=True)
     label_spec = labels_of(spec, path.parent)
+    tc, oc = spec.trial_column, spec.object_column
+    structural = [tc, oc, *(c for c in (spec.ep_column, spec.modality_column, spec.time) if c is not None)]
+    structural += [s.time for s in modalities if s.time is not None] + list(spec.meta_columns or ())
+    expected = list(dict.fromkeys([*structural, *(c for s in modalities for c in s.columns)]))
 
     file = str(path)
     if not path.is_file():
         raise ImportValidationError(path, None, "", "no such file")
     parquet = path.suffix.lower() in (".parquet", ".pq")
     if parquet:
-        header, columns, rows = _read_parquet(path)
+        header, columns, rows = _read_parquet(path, set(expected))
     else:
         text = read_csv_text(path)
         header, columns, rows = text.header, text.columns, text.lines
-    collector = Collector(spec.on_error, ImportReport(file, n_files=1))
-    tc, oc = spec.trial_column, spec.object_column
-    structural = [tc, oc, *(c for c in (spec.ep_column, spec.modality_column, spec.time) if c is not None)]
-    structural += [s.time for s in modalities if s.time is not None] + list(spec.meta_columns or ())
-    expected = list(dict.fromkeys([*structural, *(c for s in modalities for c in s.columns)]))
     check_columns(header, expected, spec.ignore, file, row=None if parquet else 1)
+    for c in structural:
+        if columns[c].ndim != 1:
+            raise ImportValidationError(file, None, c, "a column of vectors; expected one value per row")
+    modalities = fill_named(_expand(modalities, columns, spec.origin, file), spec.origin, spec.time)
+    check_rates(modalities, spec.time, spec.origin)
+    collector = Collector(spec.on_error, ImportReport(file, n_files=1))
     if len(rows) == 0:
         raise ImportValidationError(file, None, "", "empty table: no rows")
 

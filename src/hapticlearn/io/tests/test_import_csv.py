@@ -83,7 +83,7 @@ def test_end_to_end_values_labels_and_file(recordings, tmp_path):
     assert trials.eps == ["squeeze", "hold"]
     t = trials[0]
     sig = t.signal("hold", "biotac0")
-    assert sig.sfreq == 100.0 and sig.ch_names == ("pdc", "tac") and sig.units == ("counts", "counts")
+    assert sig.sfreq == 100.0 and sig.ch_names == ("PDC", "TAC") and sig.units == ("counts", "counts")
     assert sig.sensor == "biotac"
     np.testing.assert_array_equal(sig.data, frames["cork_01"][["pdc", "tac"]].to_numpy()[10:].T)
     assert t.signal("squeeze", "gripper").ch_names == ("width",)
