@@ -32,6 +32,38 @@ def _resample_linear(x: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.interp(new, old, row) for row in x])
 
 
+#: Largest denominator of the rational factor ``up/down`` used to down-sample in :meth:`TrialSet.to_array`.
+_MAX_DENOMINATOR = 128
+
+
+def _resample_antialiased(x: np.ndarray, n: int) -> np.ndarray:
+    """Down-sample each row of ``x`` onto ``n`` points with a low-pass (anti-aliasing) polyphase filter.
+
+    ``scipy.signal.resample_poly`` by the nearest rational factor ``up/down`` (denominator at most
+    ``_MAX_DENOMINATOR``), padding with a fitted line so that offsets and ramps keep their edges. The
+    filtered samples are then interpolated onto the same grid as up-sampling uses (``n`` points from
+    the first to the last sample), which gives exactly ``n`` points; past the last filtered sample the
+    line through the last two is extended (less than one output sample).
+    """
+    from fractions import Fraction
+
+    from scipy.signal import resample_poly
+
+    n_in = x.shape[1]
+    ratio = Fraction(n, n_in).limit_denominator(max(_MAX_DENOMINATOR, -(-n_in // n)))
+    if ratio == 0:
+        ratio = Fraction(1, -(-n_in // n))
+    y = resample_poly(x, ratio.numerator, ratio.denominator, axis=1, padtype="line")
+    pos = np.arange(y.shape[1]) * (ratio.denominator / ratio.numerator)
+    target = np.linspace(0.0, n_in - 1.0, n)
+    out = np.stack([np.interp(target, pos, row) for row in y])
+    beyond = target > pos[-1]
+    if beyond.any() and y.shape[1] > 1:
+        slope = (y[:, -1] - y[:, -2]) / (pos[-1] - pos[-2])
+        out[:, beyond] = y[:, -1:] + slope[:, np.newaxis] * (target[beyond] - pos[-1])
+    return out
+
+
 def _merge_tables(tables: list[pd.DataFrame], what: str) -> pd.DataFrame:
     """Stack per-object tables into one row per object; where an object appears twice its values must agree.
 
@@ -52,6 +84,26 @@ def _merge_tables(tables: list[pd.DataFrame], what: str) -> pd.DataFrame:
             f" ({len(conflicts)} objects disagree)"
         )
     return grouped.first().reindex(columns=merged.columns)
+
+
+def _warn_downsampled(blocks: Mapping[tuple[str, str], list[tuple[float, int]]], n_timepoints: int) -> None:
+    """One ``UserWarning`` naming every (EP, modality) block that ``to_array`` down-sampled, with its rates."""
+    import warnings
+
+    parts = []
+    for (ep, mod), seen in blocks.items():
+        rates = sorted({r for r, _ in seen})
+        lengths = [n for _, n in seen]
+        rate = "/".join(f"{r:g}" for r in rates)
+        span = f"{min(lengths)}" if min(lengths) == max(lengths) else f"{min(lengths)}-{max(lengths)}"
+        parts.append(f"EP {ep!r}, modality {mod!r} ({rate} Hz, {span} samples in {len(seen)} trials)")
+    warnings.warn(
+        f"to_array down-sampled to n_timepoints={n_timepoints} with an anti-aliasing filter "
+        f"(scipy.signal.resample_poly): {'; '.join(parts)}. Pass antialias=True to do so without this warning, "
+        "or antialias=False for plain linear interpolation (aliases).",
+        UserWarning,
+        stacklevel=3,
+    )
 
 
 class TrialSet:
@@ -363,6 +415,7 @@ class TrialSet:
         align: Align = "resample",
         pad_value: float = 0.0,
         return_names: bool = False,
+        antialias: bool | None = None,
     ) -> np.ndarray | tuple[np.ndarray, list[str]]:
         """Stack chosen EPs, modalities and channels into ``(n_cases, n_channels, n_timepoints)``.
 
@@ -370,8 +423,10 @@ class TrialSet:
         explicit rule, then blocks are stacked along the channel axis in the order EP, modality,
         channel:
 
-        - ``"resample"``: linear interpolation onto ``n_timepoints`` points spanning the block's
-          duration (default length: the shortest block);
+        - ``"resample"``: onto ``n_timepoints`` points spanning the block's duration (default
+          length: the shortest block). Up-sampling interpolates linearly; down-sampling first
+          low-pass filters (``scipy.signal.resample_poly``, see ``antialias``), so a 2200 Hz PAC
+          brought to 1000 points does not alias;
         - ``"truncate"``: keep the first ``n_timepoints`` samples (default: the shortest block);
           a shorter block is an error naming the trial;
         - ``"pad"``: pad shorter blocks at the end with ``pad_value`` and cut longer ones
@@ -385,6 +440,11 @@ class TrialSet:
             Channel names kept in every modality (a list), or per modality (a mapping).
         return_names : bool
             Also return the ``"ep/modality/channel"`` name of every output channel.
+        antialias : bool, optional
+            How ``align="resample"`` down-samples a block to fewer samples than it has. ``None``
+            (default): anti-aliased, with one ``UserWarning`` per call naming the blocks and rates;
+            ``True``: anti-aliased, silently (the caller asked for it); ``False``: the linear
+            interpolation of hapticlearn <= 0.1 (aliases), silently.
         """
         if align not in ("resample", "truncate", "pad"):
             raise ValueError(f"align must be 'resample', 'truncate' or 'pad', got {align!r}")
@@ -439,11 +499,17 @@ class TrialSet:
         if n_timepoints < 1:
             raise ValueError(f"n_timepoints must be >= 1, got {n_timepoints}")
         out = np.empty((len(self), len(names), n_timepoints))
+        downsampled: dict[tuple[str, str], list[tuple[float, int]]] = {}
         for i, arrays in enumerate(per_trial):
             row = []
             for (ep, mod, _), a in zip(blocks, arrays):
                 if align == "resample":
-                    row.append(_resample_linear(a, n_timepoints))
+                    if a.shape[1] > n_timepoints and antialias is not False:
+                        sfreq = self._trials[i].signal(ep, mod).sfreq
+                        downsampled.setdefault((ep, mod), []).append((sfreq, a.shape[1]))
+                        row.append(_resample_antialiased(a, n_timepoints))
+                    else:
+                        row.append(_resample_linear(a, n_timepoints))
                 elif align == "truncate":
                     if a.shape[1] < n_timepoints:
                         raise ValueError(
@@ -457,6 +523,8 @@ class TrialSet:
                     padded[:, :k] = a[:, :k]
                     row.append(padded)
             out[i] = np.concatenate(row, axis=0)
+        if downsampled and antialias is None:
+            _warn_downsampled(downsampled, n_timepoints)
         return (out, names) if return_names else out
 
     def labels(self, task: str) -> tuple[np.ndarray, np.ndarray]:
@@ -531,6 +599,39 @@ class TrialSet:
 
         filt = DEFAULT_COMPRESSION if compression == "default" else compression
         return write_trialset(self, fname, overwrite=overwrite, compression=filt)
+
+    # -- bridges to other libraries (hapticlearn.io._mne, _dataframe, _nwb; docs/bridges.md) ------------------
+    def to_dataframe(self, **kwargs: Any) -> pd.DataFrame:
+        """Every sample as one row of a long table (:func:`hapticlearn.io.to_dataframe`)."""
+        from .io import to_dataframe
+
+        return to_dataframe(self, **kwargs)
+
+    def to_mne(self, **kwargs: Any) -> dict[tuple[str, float], Any]:
+        """One ``mne.EpochsArray`` per (EP, sampling rate) (:func:`hapticlearn.io.to_mne`)."""
+        from .io import to_mne
+
+        return to_mne(self, **kwargs)
+
+    @classmethod
+    def from_mne(cls, epochs: Any, **kwargs: Any) -> TrialSet:
+        """A TrialSet from ``mne.Epochs`` (:func:`hapticlearn.io.from_mne`)."""
+        from .io import from_mne
+
+        return from_mne(epochs, **kwargs)
+
+    def to_nwb(self, fname: str | Path | None = None, **kwargs: Any) -> Any:
+        """An ``NWBFile``, or an NWB file written atomically when ``fname`` is given (:func:`hapticlearn.io.to_nwb`)."""
+        from .io import to_nwb
+
+        return to_nwb(self, fname, **kwargs)
+
+    @classmethod
+    def from_nwb(cls, source: Any, **kwargs: Any) -> TrialSet:
+        """A TrialSet from an NWB file or ``NWBFile`` written by :meth:`to_nwb` (:func:`hapticlearn.io.from_nwb`)."""
+        from .io import from_nwb
+
+        return from_nwb(source, **kwargs)
 
     @classmethod
     def from_arrays(
