@@ -76,20 +76,31 @@ def check_array(data: np.ndarray, role: str, path: str, where: str) -> np.ndarra
 
 
 # -- lazy reading -----------------------------------------------------------------------------
-_HANDLES: OrderedDict[str, h5py.File] = OrderedDict()
+_HANDLES: OrderedDict[str, tuple[h5py.File, tuple | None]] = OrderedDict()
 _HANDLES_LOCK = threading.Lock()
 _MAX_HANDLES = 8
 
 
-def handle(path: str) -> h5py.File:
-    """An open read-only handle on ``path``, shared by lazy arrays (at most ``_MAX_HANDLES`` kept open)."""
+def handle(path: str, stamp: tuple | None = None) -> h5py.File:
+    """An open read-only handle on ``path``, shared by lazy arrays (at most ``_MAX_HANDLES`` kept open).
+
+    A cached handle opened on another version of the file (a different ``stamp``: the path was
+    replaced since) is closed and the file opened again, so no read goes to a deleted file.
+    """
     with _HANDLES_LOCK:
-        f = _HANDLES.get(path)
-        if f is None or not f.id.valid:
+        f, opened = _HANDLES.get(path, (None, None))
+        if f is not None and (not f.id.valid or (stamp is not None and opened != stamp)):
+            _HANDLES.pop(path)
+            if f.id.valid:
+                f.close()
+            f = None
+        if f is None:
             f = h5py.File(path, "r")
-            _HANDLES[path] = f
+            _HANDLES[path] = (f, stamp)
             while len(_HANDLES) > _MAX_HANDLES:
-                _HANDLES.popitem(last=False)[1].close()
+                old = _HANDLES.popitem(last=False)[1][0]
+                if old.id.valid:
+                    old.close()
         _HANDLES.move_to_end(path)
         return f
 
@@ -97,8 +108,8 @@ def handle(path: str) -> h5py.File:
 def close_handle(path: str) -> None:
     """Close the shared handle on ``path`` (before the file is replaced)."""
     with _HANDLES_LOCK:
-        f = _HANDLES.pop(path, None)
-        if f is not None:
+        f = _HANDLES.pop(path, (None, None))[0]
+        if f is not None and f.id.valid:
             f.close()
 
 
@@ -146,7 +157,7 @@ class H5LazyArray:
                 )
         where = f"{self.where} [{self.name}]"
         with guard(self.path, where):
-            ds = handle(self.path)[self.name]
+            ds = handle(self.path, self.stamp)[self.name]
             if not isinstance(ds, h5py.Dataset):
                 raise FormatError(f"{self.path}: {where}: is a {type(ds).__name__}, not a dataset")
             data = ds[()]
