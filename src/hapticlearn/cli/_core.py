@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from ..utils._logging import set_log_level
-from ._util import console, fail, print_json
+from ._util import AsJson, Overwrite, console, fail, headline_table, print_json, set_debug
 
 
 class LogLevel(str, Enum):
@@ -47,8 +47,12 @@ def register(app: typer.Typer) -> None:
         log_level: Annotated[
             LogLevel | None, typer.Option("--log-level", help="Log level (overrides -v and -q).", case_sensitive=False)
         ] = None,
+        debug: Annotated[
+            bool, typer.Option("--debug", help="Show the traceback of an error (also HAPTICLEARN_DEBUG=1).")
+        ] = False,
     ) -> None:
         """hapticlearn: learn what objects are like from what a robot feels when it touches them."""
+        set_debug(debug)
         if verbose and quiet:
             fail("--verbose and --quiet contradict each other; pass one")
         level = "ERROR" if quiet else {0: "WARNING", 1: "INFO"}.get(verbose, "DEBUG")
@@ -106,23 +110,35 @@ def register(app: typer.Typer) -> None:
             "demo_out"
         ),
         seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
-        overwrite: Annotated[bool, typer.Option(help="Replace an existing report.")] = False,
+        overwrite: Overwrite = False,
+        as_json: AsJson = False,
     ) -> None:
         """Run the end-to-end demo: synthetic corpus → features → classifier → objects held out."""
         from ..demo import run_demo
+        from ..utils import status
 
         if (out / "report.json").exists() and not overwrite:
             fail(f"{out / 'report.json'} exists; pass --overwrite to replace it")
-        with console.status("running the demo"):
+        with status("running the demo: simulating, extracting features, training"):
             report = run_demo(out, seed=seed, overwrite=overwrite)
+        if as_json:
+            print_json(report)
+            return
         table = Table(title=f"Task: {report['task']} — {report['split']}")
         for col in ("class", "precision", "recall", "f1", "support"):
             table.add_column(col)
         for cls, m in report["per_class"].items():
             table.add_row(cls, f"{m['precision']:.2f}", f"{m['recall']:.2f}", f"{m['f1']:.2f}", str(m["support"]))
         console.print(table)
-        console.print(
-            f"accuracy on {report['n_test_objects']} unfelt objects: [bold]{report['accuracy']:.3f}[/] "
-            f"(chance {report['chance']:.3f}); trained on {report['n_train_objects']} objects"
-        )
+        row = {
+            "pipeline": " → ".join(report["config"]["pipeline"]),
+            "metric": "accuracy",
+            "mean": report["accuracy"],
+            "chance": 1 / len(report["classes"]),  # uniform guessing
+            "majority": report["chance"],  # the report's "chance" is the most frequent test class's share
+            "leaky": report["leaky"],
+        }
+        caption = (f"simulated data ({report['data']}); trained on {report['n_train_objects']} objects, "
+                   f"tested on {report['n_test_objects']} unfelt objects, one split")
+        console.print(headline_table([row], title="Headline", caption=caption))
         console.print(f"report written to {out / 'report.json'}")

@@ -8,14 +8,17 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from ._util import console, fail, print_json
-
-DataHome = Annotated[
-    Path | None,
-    typer.Option(
-        "--data-home", help="Folder that holds the dataset folders (default: $HAPTICLEARN_DATA or ~/hapticlearn_data)."
-    ),
-]
+from ._util import (
+    AsJson,
+    Compression,
+    CompressionOpt,
+    DataHome,
+    Overwrite,
+    compression_filter,
+    console,
+    fail,
+    print_json,
+)
 
 
 def _info(name: str):
@@ -36,7 +39,7 @@ def register(app: typer.Typer) -> None:
 
     @datasets.command("list")
     def list_cli(
-        as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+        as_json: AsJson = False,
         data_home: DataHome = None,
     ) -> None:
         """The registered datasets, and whether each is present in the data home."""
@@ -57,10 +60,11 @@ def register(app: typer.Typer) -> None:
             table.add_row(r["name"], r["kind"], f"[{colour}]{r['n_files_present']}/{r['n_files']}[/]", r["title"])
         console.print(table)
 
+    @datasets.command("show", hidden=True)  # an alias: the name people try first
     @datasets.command("info")
     def info_cli(
         name: Annotated[str, typer.Argument(help="Dataset name (hapticlearn datasets list).")],
-        as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+        as_json: AsJson = False,
         files: Annotated[bool, typer.Option("--files", help="Also list every file with its SHA-256.")] = False,
         data_home: DataHome = None,
     ) -> None:
@@ -89,7 +93,7 @@ def register(app: typer.Typer) -> None:
     @datasets.command("verify")
     def verify_cli(
         name: Annotated[str, typer.Argument(help="Dataset name.")],
-        as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+        as_json: AsJson = False,
         data_home: DataHome = None,
     ) -> None:
         """Check every file of NAME against its SHA-256; exit code 1 if any is missing or differs."""
@@ -108,21 +112,19 @@ def register(app: typer.Typer) -> None:
     def convert_cli(
         name: Annotated[str, typer.Argument(help="Dataset name (a dataset of kind 'trialset').")],
         out: Annotated[Path, typer.Option("--out", "-o", help="Output file (.h5 or .hdf5).")],
-        overwrite: Annotated[bool, typer.Option(help="Replace an existing file.")] = False,
-        compression: Annotated[
-            str | None, typer.Option(help="HDF5 compression of the arrays: gzip or lzf (default none).")
-        ] = None,
+        overwrite: Overwrite = False,
+        compression: CompressionOpt = Compression.default,
         data_home: DataHome = None,
     ) -> None:
         """Load dataset NAME and write it to the hapticlearn HDF5 format (atomically)."""
         from ..datasets import DatasetNotFoundError, convert_dataset
+        from ..utils import status
 
         _info(name)
-        if compression not in (None, "gzip", "lzf"):
-            fail(f"--compression must be gzip or lzf, got {compression!r}")
         try:
-            with console.status(f"converting {name}"):
-                path = convert_dataset(name, out, data_home=data_home, overwrite=overwrite, compression=compression)
+            with status(f"converting {name}"):
+                path = convert_dataset(name, out, data_home=data_home, overwrite=overwrite,
+                                       compression=compression_filter(compression))
         except (DatasetNotFoundError, FileExistsError, ValueError) as err:
             fail(str(err))
         console.print(f"{name} written to {path}", highlight=False)

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from ._util import console, fail
+from ._util import AsJson, DataHome, Overwrite, console, fail, print_json, print_results
 
 
 def register(app: typer.Typer) -> None:
@@ -21,7 +22,9 @@ def register(app: typer.Typer) -> None:
             typer.Option("--option", "-O", help="Override as dotted.key=value (YAML value), e.g. "
                          "pipelines.rf.1.params.n_estimators=50; repeatable."),
         ] = None,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace a finished run in OUT.")] = False,
+        data_home: DataHome = None,
+        overwrite: Overwrite = False,
+        as_json: AsJson = False,
     ) -> None:
         """Evaluate the config's pipelines beside chance and majority; writes OUT/results.*, plots, report.html.
 
@@ -30,10 +33,15 @@ def register(app: typer.Typer) -> None:
         from ..evaluation import load_config, run_evaluation
 
         overrides = [*(option or []), *([f"seed={seed}"] if seed is not None else [])]
+        if data_home is not None:
+            overrides.append(f"data_home={json.dumps(str(data_home.resolve()))}")  # from here, not the config
         try:
             results = run_evaluation(load_config(config, overrides=overrides), out, overwrite=overwrite)
         except (FileNotFoundError, FileExistsError, ValueError) as err:
-            fail(str(err))
+            fail(str(err).replace("pass overwrite=True", "pass --overwrite"))
+        if as_json:
+            print_json(json.loads((out / "results.json").read_text()))
+            return
         record = results.record
         console.print(
             f"task {record['task']['name']} ({record['task']['data']} data), protocol: "
@@ -41,8 +49,6 @@ def register(app: typer.Typer) -> None:
             f"objects straddle: {'yes' if record['protocol']['object_overlap'] else 'no'}",
             highlight=False,
         )
-        summary = results.summary(ci=False)
-        head = summary[summary["label"] == ""][["pipeline", "metric", "mean", "std", "n_folds"]]
-        console.print(head.to_string(index=False, float_format=lambda v: f"{v:.3f}"), highlight=False)
-        console.print(f"results written to {out}; CIs over test objects: {out / 'summary.csv'}; report: "
-                      f"{out / 'report.html'}", highlight=False)
+        print_results(out)
+        console.print(f"results written to {out}; per label and CIs over test objects: {out / 'summary.csv'}; "
+                      f"report: {out / 'report.html'}", highlight=False)

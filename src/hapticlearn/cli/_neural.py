@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from rich.table import Table
 
-from ._util import console, fail
+from ._util import AsJson, Overwrite, console, fail, print_json
 
 
 def _load_tune_data(spec: dict[str, Any]):
@@ -68,32 +70,56 @@ def tune_from_config(config_path: Path) -> dict[str, Any]:
     }
 
 
+class ExportFormat(str, Enum):
+    """What ``export`` writes."""
+
+    onnx = "onnx"
+
+
 def register(app: typer.Typer) -> None:
     @app.command("tune")
     def tune_cli(
         config: Annotated[Path, typer.Argument(help="Search YAML (estimator, params, space, data, n_trials).")],
+        out: Annotated[
+            Path | None, typer.Option("--out", "-o", help="Also write the best trial to this JSON file.")
+        ] = None,
+        overwrite: Overwrite = False,
+        as_json: AsJson = False,
     ) -> None:
         """Search hyperparameters with Optuna; the study resumes from its SQLite file."""
+        from ..utils import write_json
+
         if not config.is_file():
             fail(f"config file {config} not found")
+        if out is not None and out.exists() and not overwrite:
+            fail(f"{out} exists; pass --overwrite to replace it")
         try:
             result = tune_from_config(config)
         except ImportError as err:
             fail(f"{err}; install the 'torch' and 'hpo' extras")
         except (ValueError, KeyError, FileNotFoundError) as err:
             fail(str(err))
-        console.print_json(data=result)
+        if out is not None:
+            write_json(out, result, overwrite=overwrite)
+        if as_json:
+            print_json(result)
+            return
+        table = Table("parameter", "best value", title=f"study {result['study']}: best of {result['n_trials']} trials "
+                      f"(objective {result['best_value']:.4g})", title_justify="left")
+        for key, value in result["best_params"].items():
+            table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
+        console.print(table)
+        console.print(f"study stored in {result['storage']}" + (f"; best trial written to {out}" if out else ""),
+                      highlight=False)
 
     @app.command("export")
     def export_cli(
         model: Annotated[Path, typer.Argument(help="Model folder written by save_model (config.json, weights.pt).")],
-        format: Annotated[str, typer.Option("--format", "-f", help="Export format (onnx).")] = "onnx",
+        format: Annotated[ExportFormat, typer.Option("--format", "-f", help="Export format.")] = ExportFormat.onnx,
         out: Annotated[Path | None, typer.Option("--out", "-o", help="Output file (default MODEL.onnx).")] = None,
-        overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
+        overwrite: Overwrite = False,
     ) -> None:
         """Export a saved torch model for inference (ONNX, run with onnxruntime)."""
-        if format != "onnx":
-            fail(f"unknown format {format!r}; supported: onnx")
         if not (model / "config.json").is_file():
             fail(f"{model} is not a saved model folder (no config.json)")
         try:

@@ -8,7 +8,8 @@ from typing import Annotated
 
 import typer
 
-from ._util import console, fail
+from ..utils._logging import logger
+from ._util import AsJson, Overwrite, console, fail, print_json, print_results, results_folders
 
 
 def register(app: typer.Typer) -> None:
@@ -16,7 +17,14 @@ def register(app: typer.Typer) -> None:
     def reproduce_cli(
         name: Annotated[str, typer.Argument(help="Reproduction name (hapticlearn reproduce --list).")] = "",
         out: Annotated[Path, typer.Option("--out", "-o", help="Results folder.")] = Path("results"),
-        data: Annotated[Path | None, typer.Option(help="Dataset folder or file (default: the registry's).")] = None,
+        data_home: Annotated[
+            Path | None,
+            typer.Option("--data-home", help="Data home of the real datasets (default: $HAPTICLEARN_DATA or "
+                         "~/hapticlearn_data); a reproduction on simulated data takes a TrialSet file here."),
+        ] = None,
+        data: Annotated[
+            Path | None, typer.Option("--data", hidden=True, help="Deprecated alias of --data-home.")
+        ] = None,
         fast: Annotated[bool, typer.Option("--fast", help="Tiny data, few epochs: for CI and a first look.")] = False,
         seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
         list_: Annotated[bool, typer.Option("--list", help="List the reproductions.")] = False,
@@ -24,6 +32,8 @@ def register(app: typer.Typer) -> None:
             list[str] | None,
             typer.Option("--option", "-O", help="A reproduction's own option as KEY=VALUE (YAML value); repeatable."),
         ] = None,
+        overwrite: Overwrite = False,
+        as_json: AsJson = False,
     ) -> None:
         """Reproduce a paper's experiment; writes OUT/results.json next to the published figures."""
         from ..reproductions import REPRODUCTIONS
@@ -33,42 +43,54 @@ def register(app: typer.Typer) -> None:
             from ..reproductions import _load_all
 
             _load_all()
+            if as_json:
+                print_json([
+                    {"name": r.name, "paper": r.paper, "data": r.default_data, "description": r.description,
+                     "options": {k: p.default for k, p in r.options().items()}}
+                    for r in REPRODUCTIONS.values()
+                ])
+                return
             for rep in REPRODUCTIONS.values():
                 console.print(f"[bold]{rep.name}[/] ({rep.paper}, data: {rep.default_data}): {rep.description}")
                 for key, param in rep.options().items():
+                    if key == "overwrite":  # the --overwrite flag
+                        continue
                     console.print(f"    -O {key}=...  (default {param.default!r})", highlight=False)
             return
+        if data is not None:
+            if data_home is not None:
+                fail("--data is the old name of --data-home; pass only --data-home")
+            logger.warning("--data is deprecated and will be removed; use --data-home")
+            data_home = data
         try:
             rep = get_reproduction(name)
         except KeyError as err:
             fail(str(err.args[0]))
-        options = _parse_options(option or [], rep.options(), name)
+        allowed = rep.options()
+        options = _parse_options(option or [], {k: p for k, p in allowed.items() if k != "overwrite"}, name)
+        if "overwrite" in allowed:
+            options["overwrite"] = overwrite
+        elif overwrite and (out / "results.json").exists():
+            fail(f"{name} cannot replace an earlier run in place; remove {out} or choose another --out")
         try:
-            rep.run(out, data=data, fast=fast, seed=seed, **options)
+            result = rep.run(out, data=data_home, fast=fast, seed=seed, **options)
         except (FileNotFoundError, FileExistsError, ValueError) as err:
             fail(str(err))
-        _print_headlines(out)
-        console.print(f"results written to {out / 'results.json'}")
+        if as_json:
+            print_json(result)
+            return
+        for folder in results_folders(out):
+            print_results(folder, root=out)
+        console.print(f"{name}: results written to {out / 'results.json'}; every number above is on "
+                      f"{_data_kind(out)} data", highlight=False)
 
 
-def _print_headlines(out: Path) -> None:
-    """One line per task and pipeline of every Results folder under ``out``: the headline metrics, with flags."""
-    from rich.table import Table
+def _data_kind(out: Path) -> str:
+    """'real', 'simulated' or 'real and simulated': what the Results folders under ``out`` were computed on."""
+    import json
 
-    from ..evaluation import Results
-
-    for folder in sorted({p.parent for p in out.rglob("results.csv")}):
-        results = Results.load(folder)
-        summary = results.summary(ci=False)
-        summary = summary[summary["label"] == ""]
-        title = f"{results.record['task']['name']} ({results.record['task']['data']} data): "
-        title += results.record["protocol"]["description"]
-        table = Table("pipeline", "metric", "mean ± std over folds", "flags", title=title)
-        for r in summary.itertuples():
-            flags = ", ".join(f for f, on in (("leaky", r.leaky), ("objects straddle", r.object_overlap)) if on)
-            std = "" if r.std != r.std else f" ± {r.std:.3f}"  # NaN: a single fold
-            table.add_row(r.pipeline, r.metric, f"{r.mean:.3f}{std}", flags)
-        console.print(table)
+    kinds = sorted({json.loads((f / "results.json").read_text())["task"]["data"] for f in results_folders(out)})
+    return " and ".join(kinds) or "unknown"
 
 
 def _parse_options(pairs: list[str], allowed: dict[str, inspect.Parameter], name: str) -> dict:

@@ -2,18 +2,44 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from ._util import console, fail
+from ._util import Compression, CompressionOpt, Overwrite, compression_filter, console, fail
+
+
+class Preset(str, Enum):
+    """The corpora :func:`hapticlearn.sim.simulate` writes (``sim.PRESETS``)."""
+
+    phac = "phac"
+    vhac = "vhac"
+    nico = "nico"
+    vt = "vt"
+
+
+class Size(str, Enum):
+    """Size presets (``sim.SIZES``)."""
+
+    tiny = "tiny"
+    default = "default"
+    large = "large"
+
+
+class Difficulty(str, Enum):
+    """Difficulty presets (``sim.DIFFICULTIES``)."""
+
+    easy = "easy"
+    medium = "medium"
+    hard = "hard"
 
 
 def register(app: typer.Typer) -> None:
     @app.command("simulate")
     def simulate_cli(
-        preset: Annotated[str, typer.Option(help="Corpus: phac, vhac, nico or vt.")] = "phac",
+        preset: Annotated[Preset, typer.Option(help="Corpus: PHAC-2-, VHAC-, NICO- or VT60-like.")] = Preset.phac,
         out: Annotated[Path | None, typer.Option("--out", "-o", help="Output .h5 file.")] = None,
         objects: Annotated[
             int | None, typer.Option("--objects", help="Number of objects (default: the size preset's).")
@@ -22,39 +48,46 @@ def register(app: typer.Typer) -> None:
             int | None, typer.Option("--trials", help="Trials per object (default: the size preset's).")
         ] = None,
         seed: Annotated[int, typer.Option(help="Random seed; the same seed writes the same data.")] = 0,
-        size: Annotated[str, typer.Option(help="Size preset: tiny, default or large.")] = "default",
-        difficulty: Annotated[str, typer.Option(help="easy, medium or hard.")] = "medium",
-        overwrite: Annotated[bool, typer.Option(help="Replace an existing file.")] = False,
-        progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+        size: Annotated[Size, typer.Option(help="Size preset (objects x trials per object).")] = Size.default,
+        difficulty: Annotated[
+            Difficulty, typer.Option(help="How far apart the objects are and how noisy the sensors.")
+        ] = Difficulty.medium,
+        overwrite: Overwrite = False,
+        compression: CompressionOpt = Compression.default,
+        progress: Annotated[
+            bool | None, typer.Option(help="Progress bar: default on a terminal only; --no-progress hides it.")
+        ] = None,
     ) -> None:
         """Simulate a corpus from physical object models and the papers' sensors and controllers."""
         from ..sim import simulate
+        from ..utils import status
+        from ._errors import check_output_path
 
         if out is None:
             fail("--out FILE is required (a .h5 file)")
         if out.suffix.lower() not in (".h5", ".hdf5"):
             fail(f"{out}: a hapticlearn file must end in .h5 or .hdf5")
-        if out.exists() and not overwrite:
-            fail(f"{out} exists; pass --overwrite to replace it")
+        check_output_path(out, overwrite=overwrite)  # a folder, a missing or unwritable folder: before any work
         try:
             trialset = simulate(
-                preset,
+                preset.value,
                 n_objects=objects,
                 n_trials=trials,
-                size=size,
-                difficulty=difficulty,
+                size=size.value,
+                difficulty=difficulty.value,
                 random_state=seed,
                 verbose=progress,
             )
         except (ValueError, TypeError) as err:
             fail(str(err))
-        with console.status(f"writing {out}"):
+        with status(f"writing {out}", verbose=progress):
             try:
-                trialset.save(out, overwrite=overwrite)
+                trialset.save(out, overwrite=overwrite, compression=compression_filter(compression))
             except (ValueError, FileExistsError) as err:
                 fail(str(err))
         info = trialset.info()
         console.print(
-            f"{preset}: {info['n_trials']} trials of {info['n_objects']} objects, EPs {', '.join(info['eps']) or '-'}; "
+            f"{preset.value}: {info['n_trials']} trials of {info['n_objects']} objects, "
+            f"EPs {', '.join(info['eps']) or '-'}; "
             f"{info['n_trial_images']} trial images, {info['n_object_images']} object images → {out}"
         )

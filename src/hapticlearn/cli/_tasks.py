@@ -2,28 +2,32 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from typing import Annotated
 
 import typer
 from rich.table import Table
 
-from ._util import console, print_json
+from ._util import AsJson, console, print_json
+
+
+class DataKind(str, Enum):
+    """Real recordings or simulated ones."""
+
+    real = "real"
+    simulated = "simulated"
 
 
 def register(app: typer.Typer) -> None:
     @app.command("tasks")
     def tasks_cli(
-        data: Annotated[
-            str | None, typer.Option("--data", help="Only 'real' or only 'simulated' tasks.")
-        ] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+        data: Annotated[DataKind | None, typer.Option("--data", help="Only real or only simulated tasks.")] = None,
+        as_json: AsJson = False,
     ) -> None:
         """The registered tasks: dataset, target and kind, real or simulated, whether objects can be held out."""
         from ..evaluation import get_task, list_tasks
 
-        if data not in (None, "real", "simulated"):
-            raise typer.BadParameter(f"--data must be 'real' or 'simulated', got {data!r}")
-        rows = [get_task(name).to_dict() for name in list_tasks(data)]
+        rows = [get_task(name).to_dict() for name in list_tasks(None if data is None else data.value)]
         if as_json:
             print_json(rows)
             return

@@ -38,10 +38,40 @@ AsJson = Annotated[bool, typer.Option("--json", help="Print JSON (for machines) 
 
 
 class Compression(str, Enum):
-    """HDF5 compression of the arrays of a written file."""
+    """HDF5 compression of the arrays of a written file (``default``: the format's measured default)."""
 
-    gzip = "gzip"
+    default = "default"
     lzf = "lzf"
+    gzip = "gzip"
+    none = "none"
+
+
+CompressionOpt = Annotated[
+    Compression, typer.Option("--compression", help="HDF5 compression of the arrays; default: the format's (lzf).")
+]
+
+
+def compression_filter(choice: Compression) -> str:
+    """The filter name ``write_trialset`` takes for a ``--compression`` choice."""
+    from ..io import DEFAULT_COMPRESSION
+
+    return DEFAULT_COMPRESSION if choice is Compression.default else choice.value
+
+
+_debug = False
+
+
+def set_debug(enabled: bool) -> None:
+    """``--debug``: let exceptions through with their traceback instead of one line (see ``cli/_errors.py``)."""
+    global _debug
+    _debug = bool(enabled)
+
+
+def debug_enabled() -> bool:
+    """Whether ``--debug`` was given or ``HAPTICLEARN_DEBUG`` is set to 1 (true, yes)."""
+    import os
+
+    return _debug or os.environ.get("HAPTICLEARN_DEBUG", "").strip().lower() in ("1", "true", "yes")
 
 
 def fail(message: str) -> NoReturn:
@@ -74,20 +104,26 @@ def headline_table(rows: Iterable[Mapping[str, Any]], *, title: str | None = Non
     Each row maps ``pipeline``, ``metric``, ``mean`` and optionally ``std`` (over folds), ``ci_low``/``ci_high``,
     ``chance``, ``majority``, ``n_folds``, ``leaky`` and ``object_overlap``. Empty columns are left out.
     """
+    from rich import box
     from rich.table import Table
 
     rows = list(rows)
     has = {key: any(_num(r.get(key)) is not None for r in rows) for key in ("std", "ci_low", "chance", "majority")}
-    has["n_folds"] = any(_num(r.get("n_folds")) is not None for r in rows)
-    table = Table(title=title, caption=caption, title_justify="left")
-    table.add_column("pipeline")
-    table.add_column("metric")
-    table.add_column("mean ± std over folds" if has["std"] else "value", justify="right")
-    for key, head in (("ci_low", "95% CI (objects)"), ("chance", "chance"), ("majority", "majority"),
-                      ("n_folds", "folds")):
+    has["n_folds"] = len({_num(r.get("n_folds")) for r in rows} - {None}) > 1  # one count: say it in the caption
+    has["flags"] = any(r.get("leaky") or r.get("object_overlap") for r in rows)
+    notes = [text for key, text in (("std", "sd over folds"), ("ci_low", "CI: bootstrap over test objects"))
+             if has[key]]
+    caption = "; ".join([*([caption] if caption else []), *notes]) or None
+    table = Table(title=title, caption=caption, title_justify="left", caption_justify="left", box=box.SIMPLE_HEAD)
+    for key in ("pipeline", "metric"):  # names stay whole up to 24 characters; the numbers never wrap
+        width = max([len(key), *(len(str(r[key])) for r in rows)])
+        table.add_column(key, overflow="fold", min_width=min(24, width))
+    table.add_column("mean ± sd" if has["std"] else "value", justify="right", no_wrap=True)
+    for key, head in (("ci_low", "95% CI"), ("chance", "chance"), ("majority", "majority"), ("n_folds", "folds")):
         if has[key]:
-            table.add_column(head, justify="right")
-    table.add_column("flags")
+            table.add_column(head, justify="right", no_wrap=True)
+    if has["flags"]:
+        table.add_column("flags")
     for r in rows:
         std = _fmt(r.get("std"))
         cells = [str(r["pipeline"]), str(r["metric"]), _fmt(r["mean"]) + (f" ± {std}" if std else "")]
@@ -98,9 +134,9 @@ def headline_table(rows: Iterable[Mapping[str, Any]], *, title: str | None = Non
         if has["n_folds"]:
             n = _num(r.get("n_folds"))
             cells.append("" if n is None else str(int(n)))
-        flags = [text for key, text in (("leaky", "[red]leaky[/]"), ("object_overlap", "[yellow]objects straddle[/]"))
-                 if bool(r.get(key))]
-        cells.append(", ".join(flags))
+        if has["flags"]:
+            flags = (("leaky", "[red]leaky[/]"), ("object_overlap", "[yellow]objects straddle[/]"))
+            cells.append(", ".join(text for key, text in flags if r.get(key)))
         table.add_row(*cells)
     return table
 
@@ -156,7 +192,7 @@ def print_results(folder: Path, *, root: Path | None = None) -> None:
     where = folder.relative_to(root) if root is not None and folder != root else None
     title = f"{record['task']['name']} ({record['task']['data']} data)" + (f" — {where}" if where else "")
     protocol = record["protocol"]
-    caption = f"protocol: {protocol['description']}, {protocol['n_folds']} folds, {record['n_objects']} objects"
+    caption = f"{protocol['description']}, {protocol['n_folds']} folds, {record['n_objects']} objects"
     console.print(headline_table(results_rows(results, summary), title=title, caption=caption))
 
 
