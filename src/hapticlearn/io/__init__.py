@@ -18,6 +18,7 @@ from ._import_npz import import_npz
 from ._import_rosbag import import_rosbag
 from ._import_spec import ImportSpec
 from ._import_table import import_table
+from ._lerobot import export_lerobot, import_lerobot
 from ._mne import MNE_UNITS, from_mne, to_mne
 
 __all__ = [
@@ -44,4 +45,6 @@ __all__ = [
     "import_npz",
     "import_rosbag",
     "import_table",
+    "import_lerobot",
+    "export_lerobot",
 ]

@@ -325,6 +325,7 @@ def resolve_spec(
 
 
 def fill_column_defaults(spec: ImportSpec) -> ImportSpec:
-    """NPZ and table: the object column is ``object``, the EP column ``ep`` unless a constant ``ep`` is given."""
+    """NPZ and table: the object column is ``object`` and the EP column ``ep``, unless a constant is given."""
     ep_column = spec.ep_column if spec.ep_column is not None else (None if spec.ep else "ep")
-    return replace(spec, object_column=spec.object_column or "object", ep_column=ep_column)
+    object_column = spec.object_column if spec.object_column is not None else (None if spec.object else "object")
+    return replace(spec, object_column=object_column, ep_column=ep_column)

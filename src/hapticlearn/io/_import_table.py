@@ -32,6 +32,7 @@ TABLE_OPTIONS = (
     "trial_column",
     "ep_column",
     "ep",
+    "object",
     "object_column",
     "modality_column",
     "meta_columns",
@@ -185,11 +186,19 @@ def _trial_pieces(
     rows: np.ndarray,
     spec: ImportSpec,
     modalities: Sequence[ModalitySpec],
+    ep_modalities: Mapping[str, Sequence[str]] | None = None,
 ) -> list[Piece]:
-    """The one piece of trial ``trial_id`` (rows ``idx`` of the table): its EPs, object and metadata."""
+    """The one piece of trial ``trial_id`` (rows ``idx`` of the table): its EPs, object and metadata.
+
+    ``ep_modalities`` (tables with a modality column) names the modalities each EP has; by default
+    every EP has every modality.
+    """
     r = rows[idx]
     oc = spec.object_column
-    object_id = _constant(file, columns[oc][idx], r, oc, f"trial {trial_id!r} needs one non-empty object")
+    if oc is None:
+        object_id = str(spec.object)
+    else:
+        object_id = _constant(file, columns[oc][idx], r, oc, f"trial {trial_id!r} needs one non-empty object")
     meta: dict[str, Any] = {}
     for c in spec.meta_columns or ():
         meta[c] = meta_value(
@@ -206,6 +215,13 @@ def _trial_pieces(
         sel = idx if eps is None else idx[eps == ep]
         if not ep:
             raise ImportValidationError(file, int(rows[sel[0]]), ec, "empty EP name")
+        wanted = list(modalities)
+        if ep_modalities is not None:
+            if ep not in ep_modalities:
+                raise ImportValidationError(
+                    file, int(rows[sel[0]]), ec, f"EP {ep!r} is not in the table's description {sorted(ep_modalities)}"
+                )
+            wanted = [s for s in modalities if s.name in ep_modalities[ep]]
         if mods is None:
             groups = [(modalities, sel)]
         else:
@@ -216,6 +232,13 @@ def _trial_pieces(
                 if m not in by_name:
                     raise ImportValidationError(
                         file, int(rows[msel[0]]), mc, f"unknown modality {m!r}; the mapping has {sorted(by_name)}"
+                    )
+                if by_name[m] not in wanted:
+                    raise ImportValidationError(
+                        file,
+                        int(rows[msel[0]]),
+                        mc,
+                        f"modality {m!r} in EP {ep!r}, which has {[w.name for w in wanted]}",
                     )
                 others = [c for s in modalities if s.name != m for c in s.columns]
                 for c in others:
@@ -229,7 +252,7 @@ def _trial_pieces(
                             f"a value in a row of modality {m!r}: channel of another modality",
                         )
                 groups.append(([by_name[m]], msel))
-            missing = [s.name for s in modalities if s.name not in set(sub.tolist())]
+            missing = [s.name for s in wanted if s.name not in set(sub.tolist())]
             if missing:
                 raise ImportValidationError(
                     file, int(rows[sel[0]]), mc, f"trial {trial_id!r}, EP {ep!r}: no rows of modality {missing[0]!r}"
@@ -252,7 +275,7 @@ def _trial_pieces(
                     rtol=spec.rtol,
                 )
             )
-        signals[ep] = {s.name: signals[ep][s.name] for s in modalities}
+        signals[ep] = {s.name: signals[ep][s.name] for s in wanted}
     return [Piece(file, trial_id, object_id, signals, meta, int(r[0]))]
 
 
@@ -266,7 +289,10 @@ def import_table(
     """Import a long-format table: one row per sample of one trial and EP, one column per channel.
 
     Columns name the trial (``trial_column``), the EP (``ep_column``; with a constant ``ep``, every
-    trial has that one EP) and the object (``object_column``) of every row. For tables that mix
+    trial has that one EP) and the object (``object_column``; with a constant ``object``, every
+    trial explores that object) of every row. A Parquet column of lists (``list<double>``, as in
+    LeRobot tables) is a vector per row: mapped to a modality, it gives one channel per element
+    (``name[0]``, ``name[1]``, ... unless ``ch_names`` or a sensor profile name them). For tables that mix
     rates, a ``modality_column`` names the modality of every row; a row fills only its modality's
     columns (the others must be empty), so every modality keeps its own rate. ``meta_columns`` must
     be constant within a trial and are kept as trial metadata.
@@ -281,7 +307,7 @@ def import_table(
         Show a progress bar.
     **overrides
         :class:`ImportSpec` fields that replace the spec's (``None`` leaves a field as it is).
-        import_table reads ``modalities``, ``trial_column``, ``ep_column``, ``ep``,
+        import_table reads ``modalities``, ``trial_column``, ``ep_column``, ``ep``, ``object``,
         ``object_column``, ``modality_column``, ``meta_columns``, ``time``, ``time_unit``, ``sfreq``
         and those every importer reads (see :func:`import_csv`).
 
@@ -290,12 +316,25 @@ def import_table(
     trials : TrialSet
     report : ImportReport
     """
+    return read_table(path, spec, overrides, verbose=verbose)
+
+
+def read_table(
+    path: str | Path,
+    spec: ImportSpec | Mapping[str, Any] | str | os.PathLike[str] | None,
+    overrides: Mapping[str, Any],
+    *,
+    verbose: bool | None = None,
+    ep_modalities: Mapping[str, Sequence[str]] | None = None,
+    importer: str = "import_table",
+) -> tuple[TrialSet, ImportReport]:
+    """:func:`import_table`, with the modalities of each EP given (``ep_modalities``) for tables that vary them."""
     path = Path(path)
     spec = fill_column_defaults(resolve_spec(spec, overrides, importer="import_table", options=TABLE_OPTIONS))
     modalities = parse_modalities(spec.modalities, spec.origin, default_sfreq=spec.sfreq, vectors=True)
     label_spec = labels_of(spec, path.parent)
     tc, oc = spec.trial_column, spec.object_column
-    structural = [tc, oc, *(c for c in (spec.ep_column, spec.modality_column, spec.time) if c is not None)]
+    structural = [tc, *(c for c in (oc, spec.ep_column, spec.modality_column, spec.time) if c is not None)]
     structural += [s.time for s in modalities if s.time is not None] + list(spec.meta_columns or ())
     expected = list(dict.fromkeys([*structural, *(c for s in modalities for c in s.columns)]))
 
@@ -332,9 +371,9 @@ def import_table(
         (
             file,
             trial,
-            _key(columns[oc][idx[0]]),
-            partial(_trial_pieces, file, trial, idx, columns, rows, spec, modalities),
+            _key(columns[oc][idx[0]]) if oc is not None else str(spec.object),
+            partial(_trial_pieces, file, trial, idx, columns, rows, spec, modalities, ep_modalities),
         )
         for trial, idx in progress(groups, desc="importing trials", verbose=verbose)
     )
-    return import_trials(jobs, collector, label_spec, source=file, importer="import_table", keep_source=False)
+    return import_trials(jobs, collector, label_spec, source=file, importer=importer, keep_source=False)
