@@ -259,6 +259,15 @@ class Trial:
             meta=dict(self.meta),
         )
 
+    def plot(self, **kwargs: Any):
+        """Draw the trial: a panel row per EP, modalities on their own time axes and rates.
+
+        Keyword arguments go to :func:`hapticlearn.plotting.plot_trial`; returns the matplotlib Figure.
+        """
+        from .plotting import plot_trial
+
+        return plot_trial(self, **kwargs)
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Trial):
             return NotImplemented

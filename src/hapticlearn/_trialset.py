@@ -600,6 +600,19 @@ class TrialSet:
         filt = DEFAULT_COMPRESSION if compression == "default" else compression
         return write_trialset(self, fname, overwrite=overwrite, compression=filt)
 
+    def plot(self, trial: int | str = 0, **kwargs: Any):
+        """Draw one trial, by position or trial id (:func:`hapticlearn.plotting.plot_trial`); returns the Figure."""
+        from .plotting import plot_trial
+
+        if isinstance(trial, str):
+            ids = list(self.trial_ids)
+            if trial not in ids:
+                raise KeyError(f"no trial {trial!r} in this TrialSet; the first trial ids are {ids[:5]}")
+            trial = ids.index(trial)
+        if not -len(self) <= int(trial) < len(self):
+            raise IndexError(f"trial position {trial} out of range for {len(self)} trials")
+        return plot_trial(self._trials[int(trial)], **kwargs)
+
     # -- bridges to other libraries (hapticlearn.io._mne, _dataframe, _nwb; docs/bridges.md) ------------------
     def to_dataframe(self, **kwargs: Any) -> pd.DataFrame:
         """Every sample as one row of a long table (:func:`hapticlearn.io.to_dataframe`)."""

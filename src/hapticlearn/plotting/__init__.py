@@ -11,9 +11,12 @@ from ._confusion import plot_confusion, plot_confusion_matrix
 from ._curves import plot_accuracy_vs_touches, plot_curve, plot_learning_curve
 from ._labels import label_f1, plot_label_f1
 from ._scores import plot_scores, score_table
+from ._trial import plot_trial
+from ._viewer import make_viewer
 
 __all__ = [
     "label_f1",
+    "make_viewer",
     "plot_accuracy_vs_touches",
     "plot_confusion",
     "plot_confusion_matrix",
@@ -21,6 +24,7 @@ __all__ = [
     "plot_label_f1",
     "plot_learning_curve",
     "plot_scores",
+    "plot_trial",
     "save_figure",
     "score_table",
 ]

@@ -40,14 +40,17 @@ def new_axes(ax, figsize: tuple[float, float]):
 def save_figure(fig, path: str | os.PathLike, *, dpi: int = 100, overwrite: bool = True) -> Path:
     """Write ``fig`` to ``path`` (format from the suffix) atomically, close it and return the path.
 
-    Labels are never clipped: the figure is saved with a tight bounding box.
+    Labels are never clipped: figures drawn here use constrained layout; any other is saved with a tight box.
     """
     path = Path(path)
     if path.exists() and not overwrite:
         raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    constrained = isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
+    fig.savefig(tmp, dpi=dpi, bbox_inches=None if constrained else "tight")
     os.replace(tmp, path)
     pyplot().close(fig)
     return path
