@@ -7,6 +7,7 @@ Images (papers 000, 002): greyscale, resizing, centre crop, augmentation, blotti
 
 from ._image_input import collect_images, image_keys
 from ._images import Blot, CentreCrop, Greyscale, ImageAugmentation, ImageResize, blot_mask
+from ._segment import ContactSegmenter, hysteresis_runs, label_runs
 from ._tactile_augment import SubsampleAugmenter, subsample_augment
 from ._tactile_channels import FingerConcatenation, ForceNorm
 from ._tactile_images import HAPTIC_IMAGE_LAYOUTS, HapticImage, haptic_image_pipeline
@@ -20,6 +21,7 @@ __all__ = [
     "BaselineZeroing",
     "Blot",
     "CentreCrop",
+    "ContactSegmenter",
     "ElectrodePCA",
     "FingerConcatenation",
     "FixedLengthResampler",
@@ -27,6 +29,8 @@ __all__ = [
     "Greyscale",
     "HAPTIC_IMAGE_LAYOUTS",
     "haptic_image_pipeline",
+    "hysteresis_runs",
+    "label_runs",
     "HapticImage",
     "ImageAugmentation",
     "ImageResize",
