@@ -1,0 +1,152 @@
+"""The benchmark on the simulated demo task (everywhere) and, in fast mode, on the real corpora (where present)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hapticlearn.benchmark import (
+    LEADERBOARD_COLUMNS,
+    BenchmarkPipeline,
+    ObjectThresholdClassifier,
+    RepeatedObjectGroupKFold,
+    get_benchmark_task,
+    list_benchmark_tasks,
+    run_benchmark,
+    slug,
+)
+from hapticlearn.benchmark._threshold import _best_threshold
+
+DEMO = "demo/material"
+CHEAP = ["stats_hgb"]
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    return out, run_benchmark(out, tasks=[DEMO], pipelines=CHEAP, fast=True, n_threads=1)
+
+
+def test_registry_lists_every_corpus_and_protocol():
+    names = list_benchmark_tasks()
+    for name in ("phac2/adjectives@penn", "phac2/adjectives@cv", "pr2-hold/object", "pr2-hold/adjectives",
+                 "slide20/material", "slide20/roughness", "slide20/thickness", "vt60/category", "vt60/instance"):
+        assert name in names
+        assert get_benchmark_task(name).real
+    assert list_benchmark_tasks(real=False) == [DEMO]
+    families = {p.family for n in names for p in get_benchmark_task(n).pipelines.values()}
+    assert families == {"paper", "classical", "neural", "fusion"}
+    with pytest.raises(KeyError, match="unknown benchmark task"):
+        get_benchmark_task("nope")
+    with pytest.raises(ValueError, match="family"):
+        BenchmarkPipeline(lambda s, f: None, family="magic")
+
+
+def test_demo_writes_tidy_results_leaderboard_and_details(demo_run):
+    out, bench = demo_run
+    for name in ("results.csv", "leaderboard.csv", "leaderboard.md", "index.html", "benchmark.json"):
+        assert (out / name).is_file(), name
+    assert (out / "figures" / "demo_material.png").is_file()
+    assert (out / "tasks" / "demo_material" / "summary.csv").is_file()
+    assert (out / "cache").is_dir()
+    tidy = pd.read_csv(out / "results.csv")
+    assert set(tidy["pipeline"]) == {"chance", "majority", "stats_hgb"}
+    assert set(tidy["data"]) == {"simulated"}
+    assert (tidy["cpu_s"] > 0).all()
+    board = bench.leaderboard()
+    assert list(board.columns) == list(LEADERBOARD_COLUMNS)
+    assert board["pipeline"].tolist() == ["stats_hgb"]
+    row = board.iloc[0]
+    # 12 demo objects in 4 materials, object-stratified 3-fold: majority scores 1/4 of the test trials
+    assert row["n_objects"] == 12 and row["n_folds"] == 3
+    assert row["majority"] == pytest.approx(0.25)
+    assert 0 <= row["ci_low"] <= row["score"] <= row["ci_high"] <= 1
+    assert not row["leaky"] and not row["object_overlap"]
+    md = (out / "leaderboard.md").read_text()
+    assert "simulated data" in md and "chance" in md and "majority 0.250" in md
+
+
+def test_rerun_reuses_finished_pipelines_and_same_seed_same_numbers(demo_run, tmp_path):
+    out, bench = demo_run
+    again = run_benchmark(out, tasks=[DEMO], pipelines=[*CHEAP, "stats_logreg"], fast=True, n_threads=1)
+    timings = again.timings[DEMO]
+    assert timings["stats_hgb"]["reused"] and timings["baselines"]["reused"]
+    assert not timings["stats_logreg"]["reused"]
+    fresh = run_benchmark(tmp_path, tasks=[DEMO], pipelines=CHEAP, fast=True, n_threads=1)
+    a = bench.leaderboard().set_index("pipeline")["score"]
+    b = fresh.leaderboard().set_index("pipeline")["score"]
+    assert a["stats_hgb"] == b["stats_hgb"]
+    assert again.leaderboard().set_index("pipeline").loc["stats_hgb", "score"] == a["stats_hgb"]
+
+
+def test_unknown_pipeline_is_refused_before_anything_runs(tmp_path):
+    with pytest.raises(ValueError, match="unknown pipelines"):
+        run_benchmark(tmp_path / "b", tasks=[DEMO], pipelines=["nope"])
+    assert not (tmp_path / "b").exists()
+
+
+def test_missing_dataset_is_skipped_with_its_reason(tmp_path):
+    bench = run_benchmark(tmp_path, tasks=["slide20/roughness"], data_home=tmp_path / "empty")
+    assert "biotac-slide-20mat" in bench.record["skipped"]["slide20/roughness"]
+    assert "Skipped" in (tmp_path / "leaderboard.md").read_text()
+    assert json.loads((tmp_path / "benchmark.json").read_text())["skipped"]
+
+
+def test_slug():
+    assert slug("phac2/adjectives@penn") == "phac2_adjectives-penn"
+    assert slug("corradi_touch/11") == "corradi_touch_11"
+
+
+def test_repeated_object_group_kfold_tests_every_trial_once_per_repeat():
+    groups = np.repeat(np.arange(12), 3)
+    cv = RepeatedObjectGroupKFold(4, n_repeats=3, random_state=1)
+    folds = list(cv.split(None, None, groups))
+    assert len(folds) == cv.get_n_splits() == 12
+    counts = np.zeros(len(groups), dtype=int)
+    for train, test in folds:
+        assert not set(groups[train]) & set(groups[test])
+        counts[test] += 1
+    assert (counts == 3).all()
+    firsts = [tuple(sorted(set(groups[t]))) for _, t in folds[::4]]
+    assert len(set(firsts)) > 1  # every repeat shuffles the objects afresh
+
+
+def test_best_threshold_golden():
+    y = np.array([0, 0, 1, 0, 1, 1])
+    scores = np.array([0.1, 0.2, 0.3, 0.35, 0.6, 0.9])
+    # cutting at 0.3 gives tp 3, pred 4: F1 6/7, the best of the candidates
+    assert _best_threshold(y, scores) == pytest.approx(0.3)
+
+
+def test_threshold_classifier_finds_a_rare_class_a_half_cut_misses():
+    from sklearn.linear_model import LogisticRegression
+
+    rng = np.random.default_rng(0)
+    groups = np.repeat(np.arange(40), 5)
+    y = np.repeat((np.arange(40) % 8 == 0).astype(int), 5)  # 5 positive objects of 40
+    X = rng.normal(size=(200, 3)) + 0.8 * y[:, None]
+    plain = LogisticRegression(C=0.01).fit(X, y)
+    tuned = ObjectThresholdClassifier(LogisticRegression(C=0.01), random_state=0).fit(X, y, groups=groups)
+    assert plain.predict(X).sum() == 0
+    assert tuned.predict(X).sum() > 0
+    assert tuned.threshold_ < 0.5
+    with pytest.raises(ValueError, match="0/1 labels"):
+        ObjectThresholdClassifier(LogisticRegression()).fit(X, np.zeros(200, dtype=int), groups=groups)
+
+
+@pytest.mark.realdata
+def test_real_fast_penn_and_slides(shared_datasets, tmp_path):
+    """Fast mode on two real corpora: exact counts, and scores beside their baselines."""
+    bench = run_benchmark(tmp_path, tasks=["phac2/adjectives@penn", "slide20/roughness"],
+                          pipelines=["logreg_quantile", "stats_logreg"], fast=True, data_home=shared_datasets,
+                          n_threads=1)
+    board = bench.leaderboard().set_index(["task", "pipeline"])
+    penn = board.loc[("phac2/adjectives@penn", "logreg_quantile")]
+    assert penn["data"] == "real" and penn["n_objects"] == 60 and penn["n_folds"] == 4  # 4 adjectives in fast mode
+    assert np.isfinite(penn["f1_by_object"])
+    slide = board.loc[("slide20/roughness", "stats_logreg")]
+    assert slide["n_objects"] == 6 and slide["n_folds"] == 6  # leave-one-material-out over 6 materials
+    assert not slide["object_overlap"]
