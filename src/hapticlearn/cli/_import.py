@@ -1,4 +1,4 @@
-"""``hapticlearn import csv|npz|table|rosbag``: a user's own recordings → the standard file format."""
+"""``hapticlearn import csv|npz|table|lerobot|rosbag``: a user's own recordings → the standard file format."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
-from ._util import console, fail
+from ._util import Compression, CompressionOpt, compression_filter, console, fail
 
 OnErrorOpt = Annotated[
     str | None,
@@ -70,13 +70,14 @@ def _run(
     modality: list[str] | None = None,
     object_: str | None = None,
     ignore: list[str] | None = None,
+    compression: Compression = Compression.default,
     **options: Any,
 ) -> None:
     """Build the ImportSpec, import, save, write the report and print a summary; user errors exit with code 1.
 
     ``options`` are the command's other parameters, ImportSpec fields of the same names that
     override the mapping's (those not given are left to it); ``--modality`` and ``--object`` become
-    ``modalities`` and ``object``.
+    ``modalities`` and ``object``; ``--compression`` is the written file's.
     """
     from ..io import ImportSpec, ImportValidationError
 
@@ -106,7 +107,7 @@ def _run(
     if not len(trials):
         fail(f"no trials imported from {source}; {out} not written")
     try:
-        trials.save(out, overwrite=overwrite)
+        trials.save(out, overwrite=overwrite, compression=compression_filter(compression))
     except FileExistsError as err:
         fail(str(err))
     console.print(f"wrote {out}: {len(trials)} trials of {trials.n_objects} objects, EPs {', '.join(trials.eps)}")
@@ -138,6 +139,7 @@ def register(app: typer.Typer) -> None:
         on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
+        compression: CompressionOpt = Compression.default,
     ) -> None:
         """Import a folder of CSV recordings (see docs/importing.md)."""
         params = dict(locals())  # the command's parameters, by name
@@ -160,6 +162,7 @@ def register(app: typer.Typer) -> None:
         on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
+        compression: CompressionOpt = Compression.default,
     ) -> None:
         """Import NumPy .npz archives listed in a metadata CSV (modalities come from the mapping)."""
         params = dict(locals())  # the command's parameters, by name
@@ -178,8 +181,12 @@ def register(app: typer.Typer) -> None:
         time: TimeOpt = None,
         time_unit: TimeUnitOpt = None,
         trial_column: Annotated[str | None, typer.Option("--trial-column", help="Default 'trial'.")] = None,
-        ep_column: Annotated[str | None, typer.Option("--ep-column", help="Default 'ep'.")] = None,
-        object_column: Annotated[str | None, typer.Option("--object-column", help="Default 'object'.")] = None,
+        ep: EpOpt = None,
+        ep_column: Annotated[str | None, typer.Option("--ep-column", help="Default 'ep' (unless --ep).")] = None,
+        object_: ObjectOpt = None,
+        object_column: Annotated[
+            str | None, typer.Option("--object-column", help="Default 'object' (unless --object).")
+        ] = None,
         modality_column: Annotated[
             str | None, typer.Option("--modality-column", help="Column naming each row's modality.")
         ] = None,
@@ -187,12 +194,37 @@ def register(app: typer.Typer) -> None:
         on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
+        compression: CompressionOpt = Compression.default,
     ) -> None:
         """Import a long-format table with trial, EP, time and channel columns."""
         params = dict(locals())  # the command's parameters, by name
         from ..io import import_table
 
         _run(import_table, params.pop("path"), **params)
+
+    @import_cli.command("lerobot")
+    def lerobot_cli(
+        path: Annotated[
+            Path, typer.Argument(help="LeRobot-style Parquet table: one row per frame, observation.* vector columns.")
+        ],
+        out: OutOpt,
+        mapping: MappingOpt = None,
+        labels: LabelsOpt = None,
+        ep: EpOpt = None,
+        object_: Annotated[
+            str | None, typer.Option("--object", help="The object of every episode (tables without 'object').")
+        ] = None,
+        ignore: IgnoreOpt = None,
+        on_error: OnErrorOpt = None,
+        report: ReportOpt = None,
+        overwrite: OverwriteOpt = False,
+        compression: CompressionOpt = Compression.default,
+    ) -> None:
+        """Import a LeRobot / Hugging Face-style Parquet table (episodes become trials)."""
+        params = dict(locals())  # the command's parameters, by name
+        from ..io import import_lerobot
+
+        _run(import_lerobot, params.pop("path"), **params)
 
     @import_cli.command("rosbag")
     def rosbag_cli(
@@ -209,6 +241,7 @@ def register(app: typer.Typer) -> None:
         on_error: OnErrorOpt = None,
         report: ReportOpt = None,
         overwrite: OverwriteOpt = False,
+        compression: CompressionOpt = Compression.default,
     ) -> None:
         """Import ROS bags, one trial per bag, topics mapped to modalities on a common clock."""
         params = dict(locals())  # the command's parameters, by name

@@ -330,7 +330,8 @@ def read_table(
 ) -> tuple[TrialSet, ImportReport]:
     """:func:`import_table`, with the modalities of each EP given (``ep_modalities``) for tables that vary them."""
     path = Path(path)
-    spec = fill_column_defaults(resolve_spec(spec, overrides, importer="import_table", options=TABLE_OPTIONS))
+    given = resolve_spec(spec, overrides, importer="import_table", options=TABLE_OPTIONS)
+    spec = fill_column_defaults(given)
     modalities = parse_modalities(spec.modalities, spec.origin, default_sfreq=spec.sfreq, vectors=True)
     label_spec = labels_of(spec, path.parent)
     tc, oc = spec.trial_column, spec.object_column
@@ -347,6 +348,14 @@ def read_table(
     else:
         text = read_csv_text(path)
         header, columns, rows = text.header, text.columns, text.lines
+    for column, constant, what in (("object", "object", "object"), ("ep", "ep", "EP")):
+        if getattr(given, f"{column}_column") is None and getattr(given, constant) is None and column not in header:
+            raise ImportValidationError(
+                file,
+                None,
+                column,
+                f"no {column!r} column: give {constant} (the {what} of every trial) or {column}_column",
+            )
     check_columns(header, expected, spec.ignore, file, row=None if parquet else 1)
     for c in structural:
         if columns[c].ndim != 1:

@@ -212,3 +212,57 @@ def test_nothing_imported_writes_the_report_but_no_file(tmp_path):
     assert result.exit_code == 1 and "no trials imported" in result.output
     assert not out.exists()
     assert pd.read_csv(tmp_path / "none.skipped.csv")["reason"].tolist() == ["not a number: 'x'"]
+
+
+def _lerobot_table(path: Path, n: int = 50) -> np.ndarray:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    state = np.random.default_rng(3).normal(size=(n, 6))
+    pq.write_table(
+        pa.table(
+            {
+                "observation.state": pa.array(list(state), type=pa.list_(pa.float64())),
+                "timestamp": np.tile(np.arange(n // 2) / 10, 2),
+                "frame_index": np.tile(np.arange(n // 2), 2),
+                "episode_index": np.repeat([0, 1], n // 2),
+                "index": np.arange(n),
+            }
+        ),
+        path,
+    )
+    return state
+
+
+def test_import_table_reads_a_lerobot_style_table_with_ep_and_object(tmp_path):
+    state = _lerobot_table(tmp_path / "ep.parquet")
+    out = tmp_path / "t.h5"
+    args = ["import", "table", str(tmp_path / "ep.parquet"), "--out", str(out), "--modality", "arm=observation.state"]
+    args += ["--trial-column", "episode_index", "--time", "timestamp", "--ep", "reach", "--object", "cup"]
+    result = runner.invoke(app, [*args, "--ignore", "frame_index", "--ignore", "index", "--compression", "gzip"])
+    assert result.exit_code == 0, result.output
+    trials = read_trialset(out)
+    assert list(trials.trial_ids) == ["0", "1"] and trials.eps == ["reach"]
+    np.testing.assert_array_equal(trials[1].signal("reach", "arm").data, state[25:].T)
+    import h5py
+
+    with h5py.File(out) as f:
+        compressions = set()
+        f.visititems(lambda _, obj: compressions.add(obj.compression) if isinstance(obj, h5py.Dataset) else None)
+    assert "gzip" in compressions
+    result = runner.invoke(app, [*args[:-4], "--out", str(tmp_path / "u.h5")])  # no --ep/--object: one-line error
+    assert result.exit_code == 1 and "field 'object': no 'object' column: give object" in result.output
+
+
+def test_import_lerobot_command(tmp_path):
+    state = _lerobot_table(tmp_path / "ep.parquet")
+    out = tmp_path / "t.h5"
+    result = runner.invoke(
+        app, ["import", "lerobot", str(tmp_path / "ep.parquet"), "--out", str(out), "--object", "cup"]
+    )
+    assert result.exit_code == 0, result.output
+    trials = read_trialset(out)
+    assert trials.eps == ["episode"] and trials[0].signal("episode", "state").sfreq == 10.0
+    np.testing.assert_array_equal(trials[0].signal("episode", "state").data, state[:25].T)
+    result = runner.invoke(app, ["import", "lerobot", str(tmp_path / "ep.parquet"), "--out", str(tmp_path / "v.h5")])
+    assert result.exit_code == 1 and "no 'object' column" in result.output
