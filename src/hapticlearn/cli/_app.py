@@ -18,6 +18,7 @@ COMMAND_MODULES = (
     "_tasks",
     "_neural",
     "_simulate",
+    "_segment",
     "_benchmark",
 )
 

@@ -225,3 +225,32 @@ def test_real_slides_start_in_contact_and_golden_release(shared_datasets):
     assert (firsts["onset_sample"] == 0).all()
     mat1 = table[table["trial_id"] == "mat1_1"].iloc[0]
     assert (mat1["onset_sample"], mat1["offset_sample"]) == (0, 513)
+
+
+# -- the command ---------------------------------------------------------------------------------------------
+def test_cli_mirrors_the_python_api_and_refuses_to_overwrite(tmp_path):
+    from typer.testing import CliRunner
+
+    from hapticlearn.cli import app
+    from hapticlearn.io import read_trialset
+
+    ts = TrialSet([_log(_steps())])
+    src, out = tmp_path / "log.h5", tmp_path / "episodes.h5"
+    ts.save(src)
+    runner = CliRunner()
+    args = ["segment", str(src), str(out), "--threshold", "50", "--baseline", "0.5"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "1 recordings -> 2 trials, 2 episodes (threshold 50, release 25)" in result.output
+    expected = ContactSegmenter(threshold=50.0, baseline=0.5).fit(ts).transform(ts)
+    written = read_trialset(out).load()
+    assert written.trial_ids.tolist() == expected.trial_ids.tolist()
+    assert [t.signals for t in written] == [t.signals for t in expected]
+    again = runner.invoke(app, args)
+    assert again.exit_code == 1 and "exists; pass --overwrite" in again.output
+    assert runner.invoke(app, [*args, "--overwrite", "--json"]).exit_code == 0
+    bad = runner.invoke(app, ["segment", str(src), str(tmp_path / "x.h5"), "--channel", "Fz", "--threshold", "5"])
+    assert bad.exit_code == 1 and "no channel 'Fz'" in bad.output
+    labels = runner.invoke(app, ["segment", str(src), str(tmp_path / "y.h5"), "--labels", "1squeeze"])
+    assert labels.exit_code == 1 and "is not CODE=EP" in labels.output
+    assert not (tmp_path / "x.h5").exists() and not (tmp_path / "y.h5").exists()
