@@ -15,7 +15,6 @@ import numpy as np
 import pandas as pd
 
 from ..model_selection import bootstrap_ci
-from ..utils import logger
 
 __all__ = ["LEADERBOARD_COLUMNS", "leaderboard", "to_markdown", "write_leaderboard"]
 
@@ -105,27 +104,19 @@ def to_markdown(board: pd.DataFrame) -> str:
 
 
 def _plot_task(rows: pd.DataFrame, path: Path) -> Path:
-    """Score with CI per pipeline, chance and majority as lines (``hapticlearn.plotting.plot_scores`` if present)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+    """Score with CI per pipeline, chance and majority as lines (:func:`hapticlearn.plotting.plot_scores`)."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 0.35 * len(rows) + 1.5))
-    y = np.arange(len(rows))[::-1]
-    err = np.vstack([rows["score"] - rows["ci_low"], rows["ci_high"] - rows["score"]]).clip(min=0)
-    err = np.nan_to_num(err)
-    ax.errorbar(rows["score"], y, xerr=err, fmt="o", color="C0", capsize=3)
-    for value, style, label in ((rows["chance"].iloc[0], "--", "chance"), (rows["majority"].iloc[0], ":",
-                                                                           "majority")):
-        if np.isfinite(value):
-            ax.axvline(value, color="k", linestyle=style, label=label)
-    ax.set_yticks(y, [p + (" (leaky)" if leak else "") for p, leak in zip(rows["pipeline"], rows["leaky"])])
-    ax.set_xlabel(f"{rows['metric'].iloc[0]} ({rows['data'].iloc[0]} data)")
-    ax.set_title(rows["task"].iloc[0], fontsize=10)
-    ax.set_xlim(0, 1)
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
+    from ..plotting import plot_scores
+
+    first = rows.iloc[0]
+    table = rows.rename(columns={"score": "mean"}).assign(label="")
+    table["pipeline"] = [p + (" (leaky)" if leak else "") for p, leak in zip(table["pipeline"], table["leaky"])]
+    base = pd.DataFrame({"pipeline": ["chance", "majority"], "metric": first["metric"], "label": "",
+                         "mean": [first["chance"], first["majority"]], "ci_low": np.nan, "ci_high": np.nan})
+    table = pd.concat([table[["pipeline", "metric", "label", "mean", "ci_low", "ci_high"]], base], ignore_index=True)
+    fig = plot_scores(table, metric=first["metric"],
+                      title=f"{first['task']} ({first['data']} data): {first['metric']}")
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -155,31 +146,25 @@ def write_leaderboard(bench, out: str | os.PathLike) -> pd.DataFrame:
 
 
 def _write_html(board: pd.DataFrame, md: str, figures: list[Path], record: dict, out: Path) -> Path:
-    """``index.html``: the leaderboard and one plot per task (``hapticlearn.report`` when it is there)."""
+    """``index.html`` (:func:`hapticlearn.report.write_report`): the leaderboard, one table and one plot per task."""
+    from ..report import write_report
+
     total = record.get("total", {})
-    headline = (f"{len(board)} pipeline rows over {board['task'].nunique() if not board.empty else 0} tasks; "
-                f"seed {record.get('seed')}, wall {total.get('wall_s', float('nan')):.0f} s, "
-                f"CPU {total.get('cpu_s', float('nan')):.0f} s")
     warnings = [f"skipped {t}: {why}" for t, why in record.get("skipped", {}).items()]
-    try:
-        from ..report import write_report
-
-        write_report(out, title="hapticlearn benchmark", headline=headline, warnings=warnings,
-                     tables=[("Leaderboard", board)], figures=[(f.stem, f) for f in figures])
-        if (out / "index.html").exists():
-            return out / "index.html"
-    except Exception as exc:  # the report module is optional here: fall back to a plain page
-        logger.info("benchmark: hapticlearn.report unavailable (%s); writing a plain page", exc)
-    import html
-
-    body = [f"<h1>hapticlearn benchmark</h1><p>{html.escape(headline)}</p>"]
-    body += [f"<p class='warning'>{html.escape(w)}</p>" for w in warnings]
-    body.append(board.to_html(index=False, float_format=lambda v: f"{v:.3f}", na_rep=""))
-    body += [f"<h2>{html.escape(f.stem)}</h2><img src='figures/{f.name}' alt='{html.escape(f.stem)}'>"
-             for f in figures]
-    page = "<!doctype html><html><head><meta charset='utf-8'><title>hapticlearn benchmark</title></head><body>"
-    page += "\n".join(body) + "</body></html>"
-    tmp = out / ".index.html.tmp"
-    tmp.write_text(page)
-    os.replace(tmp, out / "index.html")
-    return out / "index.html"
+    if not board.empty and board["leaky"].any():
+        warnings.append("rows marked leaky saw test labels by design; they are shown, never ranked with honest rows")
+    kinds = sorted(set(board["data"])) if not board.empty else []
+    headline = board.rename(columns={"score": "value"})[
+        ["task", "pipeline", "metric", "value", "ci_low", "ci_high", "chance", "majority", "leaky", "object_overlap"]
+    ] if not board.empty else pd.DataFrame(columns=["task", "pipeline"])
+    tables = [(f"{task} — {rows['protocol'].iloc[0]}", rows.drop(columns=["task", "protocol"]))
+              for task, rows in board.groupby("task", sort=False)]
+    return write_report(
+        out, title="hapticlearn benchmark", headline=headline, warnings=warnings, tables=tables,
+        figures=[(f.stem, f) for f in figures], data=kinds[0] if len(kinds) == 1 else None,
+        protocol="each task's honest protocol (objects held out wherever the corpus allows; see each table)",
+        meta={"seed": record.get("seed"), "wall_s": round(total.get("wall_s", float("nan")), 1),
+              "cpu_s": round(total.get("cpu_s", float("nan")), 1), "fast": record.get("config", {}).get("fast")},
+        headline_note="score: mean over folds; CI: 95 % bootstrap over test objects (per-label protocols: over labels)",
+        notes=["cpu_s is time.process_time of the benchmark process, wall_s elapsed time."],
+        filename="index.html", overwrite=True)

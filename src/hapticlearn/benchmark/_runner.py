@@ -34,7 +34,7 @@ from ..evaluation import BASELINES, Evaluation, Results, get_task
 from ..utils import logger, run_record, write_json
 from ._spec import BenchmarkTask, get_benchmark_task, list_benchmark_tasks
 
-__all__ = ["BenchmarkResults", "run_benchmark", "slug"]
+__all__ = ["BenchmarkResults", "on_device", "run_benchmark", "slug"]
 
 #: Columns added to Results.frame in the benchmark's tidy table.
 EXTRA_COLUMNS = ("benchmark_task", "protocol", "family", "cpu_s", "wall_s")
@@ -72,6 +72,14 @@ def _data_missing(task: BenchmarkTask, data_home) -> str | None:
     if not (home / dataset).is_dir():
         return f"dataset {dataset!r} not found under {home} (set --data-home or $HAPTICLEARN_DATA)"
     return None
+
+
+def on_device(estimator, device: str | None):
+    """``estimator`` with every ``device`` parameter (its own or a nested step's) set to ``device``."""
+    if device is None:
+        return estimator
+    keys = [k for k in estimator.get_params(deep=True) if k == "device" or k.endswith("__device")]
+    return estimator.set_params(**dict.fromkeys(keys, device)) if keys else estimator
 
 
 def _fingerprint(pipes: dict, protocol, data) -> str:
@@ -112,6 +120,7 @@ def run_benchmark(
     data_home: str | os.PathLike | None = None,
     overwrite: bool = False,
     n_threads: int | None = None,
+    device: str | None = None,
 ) -> BenchmarkResults:
     """Run the benchmark into ``out`` and write the tidy results, the leaderboard and the per-task details.
 
@@ -119,6 +128,7 @@ def run_benchmark(
     reason recorded). ``pipelines``: pipeline names to keep (default: all; ``--fast`` leaves the slow ones out).
     ``overwrite``: recompute pipelines that finished earlier (default: read them back). ``n_threads``: cap on the
     BLAS/OpenMP threads (1 on a shared machine: oversubscribed OpenMP ran gradient boosting many times slower).
+    ``device``: torch device of the neural pipelines (``"cuda"``; default each pipeline's, the CPU).
     Same seed, same numbers.
     """
     if n_threads is not None:
@@ -126,7 +136,7 @@ def run_benchmark(
 
         with threadpool_limits(n_threads):
             return run_benchmark(out, tasks=tasks, pipelines=pipelines, fast=fast, seed=seed, data_home=data_home,
-                                 overwrite=overwrite)
+                                 overwrite=overwrite, device=device)
     out = Path(out)
     names = list(tasks) if tasks is not None else list_benchmark_tasks()
     selected = [get_benchmark_task(n) for n in names]  # unknown names fail before anything runs
@@ -170,7 +180,8 @@ def run_benchmark(
         task_results["baselines"], timings[task.name]["baselines"] = res, timing
         for name, spec in pipes.items():
             X = {name: setup.inputs[spec.input]} if spec.input is not None else {}
-            res, timing = _run_one(evaluation(slug(name)), folder / slug(name), {name: spec.make(seed, fast)}, X,
+            estimator = on_device(spec.make(seed, fast), device)
+            res, timing = _run_one(evaluation(slug(name)), folder / slug(name), {name: estimator}, X,
                                    [name] if spec.leaky else [], overwrite)
             task_results[name], timings[task.name][name] = res, timing
             logger.info("benchmark %s %s: %.1f s CPU, %.1f s wall", task.name, name, timing["cpu_s"],

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import importlib
+import sys
 
 import typer
+
+from ._errors import EXIT_USER, GuardedGroup, report
 
 HELP = "hapticlearn: learn what objects are like from what a robot feels when it touches them."
 
@@ -22,12 +25,23 @@ COMMAND_MODULES = (
     "_benchmark",
 )
 
-app = typer.Typer(name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=True)
+app = typer.Typer(name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=True, cls=GuardedGroup)
 
 for _name in COMMAND_MODULES:
     importlib.import_module(f".{_name}", __package__).register(app)
 
 
 def main() -> None:
-    """Entry point of the ``hapticlearn`` script."""
-    app()
+    """Entry point of the ``hapticlearn`` script: every error is one line on stderr and an exit code >= 1.
+
+    Commands' errors are caught by :class:`~hapticlearn.cli._errors.GuardedGroup` (also under typer's CliRunner);
+    this catches whatever escapes it. ``--debug`` or ``HAPTICLEARN_DEBUG=1`` shows tracebacks instead.
+    """
+    from ._util import debug_enabled
+
+    try:
+        app()
+    except Exception as err:
+        if debug_enabled():
+            raise
+        sys.exit(max(report(err), EXIT_USER))

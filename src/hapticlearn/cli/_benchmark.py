@@ -26,6 +26,9 @@ def register(app: typer.Typer) -> None:
         threads: Annotated[
             int | None, typer.Option("--threads", help="Cap on BLAS/OpenMP threads (1 on a shared machine).")
         ] = None,
+        device: Annotated[
+            str | None, typer.Option("--device", help="Torch device of the neural pipelines (e.g. cuda).")
+        ] = None,
         list_only: Annotated[bool, typer.Option("--list", help="List the tasks and their pipelines; run nothing.")]
         = False,
         data_home: DataHome = None,
@@ -55,7 +58,7 @@ def register(app: typer.Typer) -> None:
             return
         try:
             bench = run_benchmark(out, tasks=tasks, pipelines=pipelines, fast=fast, seed=seed, data_home=data_home,
-                                  overwrite=overwrite, n_threads=threads)
+                                  overwrite=overwrite, n_threads=threads, device=device)
         except KeyError as err:
             fail(str(err.args[0]))
         except (FileNotFoundError, FileExistsError, ValueError) as err:

@@ -69,15 +69,10 @@ def load_config(path: str | os.PathLike, *, overrides: Iterable[str] = ()) -> di
     Relative paths in the config (a task's ``.h5`` file, ``python_path``, ``data_home``) are read from the config's
     folder, which is also where pipeline steps are imported from first.
     """
-    import yaml
+    from ..utils._yaml import load_yaml
 
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"config file {path} not found")
-    try:
-        config = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise ValueError(f"config file {path} is not valid YAML: {err}") from None
+    config = load_yaml(path)  # plain YAML only, aliases budgeted; ConfigError names file, line and column
     return validate_config(_apply_overrides(config, overrides), base=path.parent)
 
 
@@ -89,7 +84,7 @@ def _apply_overrides(config: Any, overrides: Iterable[str]) -> Any:
     """
     import copy
 
-    import yaml
+    from ..utils._yaml import ConfigError, load_yaml
 
     config = copy.deepcopy(config)
     for pair in overrides:
@@ -97,9 +92,9 @@ def _apply_overrides(config: Any, overrides: Iterable[str]) -> Any:
         if not sep or not key.strip():
             raise ValueError(f"override {pair!r}: write it as KEY=VALUE (KEY dotted, e.g. pipelines.rf.1.params.C)")
         try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError as err:
-            raise ValueError(f"override {key}: {text!r} is not a YAML value ({type(err).__name__})") from None
+            value = load_yaml(f"override {key}", text=text)
+        except ConfigError as err:
+            raise ValueError(f"override {key}: {text!r} is not a YAML value ({err})") from None
         *parents, last = key.strip().split(".")
         node = config
         for depth, part in enumerate([*parents, last]):
@@ -203,6 +198,7 @@ def _task(config: dict[str, Any], resolve) -> Task:
         raise ValueError(f"config.task.data must be 'real' or 'simulated', got {spec['data']!r}")
     if not isinstance(spec.get("load_options", {}), dict):
         raise ValueError("config.task.load_options must be a mapping")
+    _check_load_options(dataset, spec.get("load_options", {}))
     if not isinstance(spec.get("objects_held_out", True), bool):
         raise ValueError("config.task.objects_held_out must be true or false")
     spec.setdefault("name", f"{Path(dataset).stem}/{'+'.join(target) if isinstance(target, tuple) else target}")
@@ -211,6 +207,30 @@ def _task(config: dict[str, Any], resolve) -> Task:
         return Task(**{**spec, "target": target})
     except (TypeError, ValueError) as err:
         raise ValueError(f"config.task: {err}") from None
+
+
+def _check_load_options(dataset: str, options: dict[str, Any]) -> None:
+    """Unknown ``load_options`` keys name the key and the known ones; a simulated corpus's size is checked against
+    :data:`hapticlearn.sim.MAX_OBJECTS` and :data:`~hapticlearn.sim.MAX_TRIALS_PER_OBJECT` before anything runs."""
+    from ..io import read_trialset
+    from ..sim import check_corpus_size, make_demo_trials, simulate
+
+    if dataset == "demo" or dataset.startswith("sim:"):
+        loader = make_demo_trials if dataset == "demo" else simulate
+        known = set(inspect.signature(loader).parameters) - {"preset"}
+    elif dataset.endswith((".h5", ".hdf5")):
+        known = set(inspect.signature(read_trialset).parameters) - {"fname", "path", "file", "source"}
+    else:
+        return  # a registered dataset: its loader checks its own options
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ValueError(f"config.task.load_options: unknown option(s) {unknown} for dataset {dataset!r}; "
+                         f"known: {sorted(known)}")
+    if loader_sizes := {k: options[k] for k in ("n_objects", "n_trials") if options.get(k) is not None}:
+        try:
+            check_corpus_size(**loader_sizes)
+        except ValueError as err:
+            raise ValueError(f"config.task.load_options: {err}") from None
 
 
 def _protocol(spec: Any, seed: int) -> tuple[dict[str, Any] | None, Any]:
@@ -283,6 +303,7 @@ def _step(spec: Any, field: str, seed: int):
         for k, v in params.items()
     }
     factory = _import(spec["step"], f"{field}.step")
+    _check_params(factory, params, f"{field}.params", spec["step"])
     try:
         step = factory(**params)
     except (TypeError, ValueError) as err:
@@ -297,6 +318,44 @@ def _step(spec: Any, field: str, seed: int):
         except (TypeError, ValueError) as err:
             raise ValueError(f"{field}.params: {err}") from None
     return step
+
+
+#: Largest value a config may give these estimator parameters (checked before anything is built or fitted).
+PARAM_LIMITS: dict[str, int] = {
+    "n_estimators": 10_000,
+    "max_iter": 1_000_000,
+    "max_epochs": 10_000,
+    "n_epochs": 10_000,
+    "epochs": 10_000,
+    "n_components": 100_000,
+    "n_neighbors": 100_000,
+    "n_bins": 100_000,
+    "n_states": 1_000,
+    "hidden_size": 100_000,
+    "batch_size": 1_000_000,
+}
+
+
+def check_param_sizes(params: dict[str, Any], field: str) -> None:
+    """Refuse a size parameter above :data:`PARAM_LIMITS`, naming the field, the value and the limit."""
+    for key, value in params.items():
+        limit = PARAM_LIMITS.get(key)
+        if limit is not None and isinstance(value, (int, float)) and not isinstance(value, bool) and value > limit:
+            raise ValueError(f"{field}.{key} = {value!r} is above the limit of {limit:,}")
+
+
+def _check_params(factory: Any, params: dict[str, Any], field: str, name: str) -> None:
+    """Unknown parameter names (one line naming the key and the known ones) and sizes beyond the limits."""
+    try:
+        signature = inspect.signature(factory)
+    except (TypeError, ValueError):  # a builtin without a signature: its constructor will say
+        signature = None
+    if signature is not None and not any(p.kind is p.VAR_KEYWORD for p in signature.parameters.values()):
+        known = [name for name, p in signature.parameters.items() if p.kind is not p.VAR_POSITIONAL]
+        unknown = sorted(set(params) - set(known))
+        if unknown:
+            raise ValueError(f"{field}: unknown parameter(s) {unknown} of {name}; known: {sorted(known)}")
+    check_param_sizes(params, field)
 
 
 def _pipeline(name: str, steps: Any, seed: int) -> Pipeline:
