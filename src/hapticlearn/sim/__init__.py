@@ -9,10 +9,14 @@ each model and its limits. :func:`make_demo_trials` is the minimal generator kep
 from ._demo import make_demo_trials
 from ._labels import PHAC2_ADJECTIVES, VHAC_MATERIALS, rate_adjectives
 from ._objects import COLOURS, DIFFICULTIES, FAMILIES, SHAPES, grade_properties, make_objects
-from ._simulate import PRESETS, SIZES, simulate
+from ._simulate import MAX_OBJECTS, MAX_TRIALS, MAX_TRIALS_PER_OBJECT, PRESETS, SIZES, check_corpus_size, simulate
 
 __all__ = [
     "simulate",
+    "check_corpus_size",
+    "MAX_OBJECTS",
+    "MAX_TRIALS_PER_OBJECT",
+    "MAX_TRIALS",
     "make_objects",
     "rate_adjectives",
     "grade_properties",

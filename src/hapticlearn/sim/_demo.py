@@ -36,6 +36,9 @@ def make_demo_trials(
     ``biotac0`` (22 channels at 100 Hz) and ``biotac0_pac`` (2200 Hz), and the object labels
     ``material``, ``stiffness``, ``effusivity`` and ``roughness``.
     """
+    from ._simulate import check_corpus_size
+
+    check_corpus_size(n_objects, n_trials)
     rng = np.random.default_rng(random_state)
     dc, pac = get_sensor("biotac").stream("dc"), get_sensor("biotac").stream("pac")
     names = list(DEMO_MATERIALS)

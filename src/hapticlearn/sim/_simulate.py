@@ -17,7 +17,7 @@ from ._objects import check_difficulty, make_objects
 from ._physics import NoiseBank, SurfaceProfile, resolve_seed, trial_rng
 from ._vision import ObjectAppearance, TactileDome
 
-__all__ = ["simulate", "PRESETS", "SIZES"]
+__all__ = ["simulate", "check_corpus_size", "PRESETS", "SIZES", "MAX_OBJECTS", "MAX_TRIALS_PER_OBJECT", "MAX_TRIALS"]
 
 PRESETS = ("phac", "vhac", "nico", "vt")
 #: (n_objects, n_trials per object) of each size preset.
@@ -27,7 +27,27 @@ SIZES = {
     "nico": {"tiny": (16, 8), "default": (16, 100), "large": (64, 100)},
     "vt": {"tiny": (20, 4), "default": (60, 11), "large": (60, 30)},
 }
+#: Limits on a simulated corpus, checked before anything is generated (the ``large`` presets are far below them).
+MAX_OBJECTS = 10_000
+MAX_TRIALS_PER_OBJECT = 10_000
+MAX_TRIALS = 200_000
 _IMAGE_SIZE = 64
+
+
+def check_corpus_size(n_objects: int | None = None, n_trials: int | None = None) -> None:
+    """Refuse an object or trial count that is not an integer >= 1 or is beyond :data:`MAX_OBJECTS`,
+    :data:`MAX_TRIALS_PER_OBJECT` or :data:`MAX_TRIALS` in all, naming the field, its value and the limit."""
+    for name, value, limit in (("n_objects", n_objects, MAX_OBJECTS), ("n_trials", n_trials, MAX_TRIALS_PER_OBJECT)):
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise ValueError(f"{name} must be an integer, got {value!r}")
+        if value < 1:
+            raise ValueError(f"{name} must be >= 1, got {value}")
+        if value > limit:
+            raise ValueError(f"{name} = {value:,} is above the limit of {limit:,}")
+    if n_objects is not None and n_trials is not None and n_objects * n_trials > MAX_TRIALS:
+        raise ValueError(f"n_objects × n_trials = {n_objects * n_trials:,} trials is above the limit of {MAX_TRIALS:,}")
 _N_SESSIONS = {"phac": 3, "vhac": 2, "nico": 5, "vt": 2}
 # random streams: objects 1, surface 3, trials 5, sensors 7, sessions 8, images 9
 _S_SURFACE, _S_TRIAL, _S_SENSOR, _S_SESSION, _S_IMAGE = 3, 5, 7, 8, 9
@@ -187,10 +207,10 @@ def simulate(
     knobs = check_difficulty(difficulty)
     seed = resolve_seed(random_state)
     default_objects, default_trials = SIZES[preset][size]
-    n_objects = default_objects if n_objects is None else int(n_objects)
-    n_trials = default_trials if n_trials is None else int(n_trials)
-    if n_objects < 1 or n_trials < 1:
-        raise ValueError(f"n_objects and n_trials must be >= 1, got {n_objects} and {n_trials}")
+    n_objects = default_objects if n_objects is None else n_objects
+    n_trials = default_trials if n_trials is None else n_trials
+    check_corpus_size(n_objects, n_trials)
+    n_objects, n_trials = int(n_objects), int(n_trials)
     objects = make_objects(n_objects, kind=preset, difficulty=difficulty, random_state=seed)
     trials = _RUNNERS[preset](objects, n_trials, knobs, seed, verbose)
     multilabels = {}
