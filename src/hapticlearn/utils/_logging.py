@@ -90,16 +90,33 @@ def _show(verbose: bool | None) -> bool:
     return verbose is True or logger.getEffectiveLevel() < logging.ERROR
 
 
+def _counts():
+    """A rich column: ``12/20  60% eta 0:00:07`` for a counted loop, nothing for a spinner."""
+    from datetime import timedelta
+
+    from rich.progress import ProgressColumn
+    from rich.text import Text
+
+    class Counts(ProgressColumn):
+        def render(self, task) -> Text:
+            if task.total is None:
+                return Text("")
+            left = task.time_remaining
+            eta = "-:--:--" if left is None else str(timedelta(seconds=int(left)))
+            return Text(f"{task.completed:.0f}/{task.total:.0f} {task.percentage:>3.0f}% eta {eta}", style="cyan")
+
+    return Counts()
+
+
 @contextmanager
 def _task(desc: str, total: float | None) -> Iterator[Any]:
     """A line on the shared live display (started here if none is on screen); yields ``advance()``."""
     global _live
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeRemainingColumn
+    from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     own = _live is None
     if own:
-        columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TextColumn("{task.percentage:>3.0f}%"), TimeRemainingColumn())
+        columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), _counts(), TimeElapsedColumn())
         _live = Progress(*columns, console=stderr_console(), transient=True)
         _live.start()
     bar = _live
