@@ -29,7 +29,7 @@ from sklearn.utils.metadata_routing import get_routing_for_object
 
 from ..model_selection import check_split, split_manifest
 from ..utils import logger, progress, run_record, to_jsonable, write_json
-from ._results import Results
+from ._results import Results, straddling_warnings, uncomputed_metric_warnings, unseen_class_warnings
 from ._scoring import aligned, check_scoring, score
 from ._task import Task, TaskData, get_task
 
@@ -206,6 +206,7 @@ class Evaluation:
 
         scopes = [(str(c), j) for j, c in enumerate(data.classes)] if per_label else [("", None)]
         frames, manifest, fold_entries = [], [], []
+        notes: list[str] = []  # Results.warnings: what a reader must know before trusting a number
         for scope, j in scopes:
             y = data.y[:, j].astype(int) if j is not None else data.y
             splitter = protocol.for_label(j) if j is not None and hasattr(protocol, "for_label") else protocol
@@ -217,6 +218,7 @@ class Evaluation:
             for m in fold_manifest:
                 m["scope"] = scope
             manifest.extend(fold_manifest)
+            notes.extend(unseen_class_warnings(y, folds, data.classes, scope))
             for name, estimator in all_pipes.items():
                 inputs = self._input(name, X, data, scope)
                 cols = columns.get(name)
@@ -254,7 +256,11 @@ class Evaluation:
             n_trials=len(data.groups),
             n_objects=len(np.unique(data.groups)),
         )
-        results = Results(frame, manifest, fold_entries, record)
+        notes.extend(straddling_warnings(manifest))
+        notes.extend(uncomputed_metric_warnings(frame))
+        for note in notes:
+            logger.warning("warning: %s", note)
+        results = Results(frame, manifest, fold_entries, record, warnings=notes)
         if out is not None:
             results.save(out, overwrite=self.overwrite)
         return results

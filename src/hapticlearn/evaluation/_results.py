@@ -20,7 +20,7 @@ from ..model_selection import bootstrap_ci
 from ..utils import to_jsonable, write_json
 from ._scoring import score
 
-__all__ = ["Results"]
+__all__ = ["Results", "straddling_warnings", "uncomputed_metric_warnings", "unseen_class_warnings"]
 
 COLUMNS = (
     "task",
@@ -55,13 +55,19 @@ class Results:
         Per pipeline, scope and fold: test trial ids, object ids, true and predicted labels, chosen hyperparameters.
     record : dict
         Run record (config, versions, seed, time), the task, the protocol, the target's kind and classes.
+    warnings : list of str
+        What a reader must know before trusting a number: a test class never seen in training, objects that
+        straddle train and test, a requested metric that could not be computed. Never silently dropped: saved in
+        ``results.json`` and shown in every report.
     """
 
-    def __init__(self, frame: pd.DataFrame, manifest: list[dict], folds: list[dict], record: dict[str, Any]):
+    def __init__(self, frame: pd.DataFrame, manifest: list[dict], folds: list[dict], record: dict[str, Any],
+                 warnings: list[str] | None = None):
         self.frame = frame.reindex(columns=list(COLUMNS))
         self.manifest = manifest
         self.folds = folds
         self.record = record
+        self.warnings = list(warnings or [])
 
     def __repr__(self) -> str:
         pipes = list(dict.fromkeys(self.frame["pipeline"]))
@@ -201,7 +207,8 @@ class Results:
         os.replace(tmp, folder / "results.csv")
         write_json(folder / "folds.json", {"manifest": self.manifest, "folds": self.folds}, overwrite=True)
         summary = self.summary(ci=False).to_dict(orient="records")
-        write_json(folder / "results.json", {**self.record, "summary": summary}, overwrite=True)
+        write_json(folder / "results.json", {**self.record, "warnings": self.warnings, "summary": summary},
+                   overwrite=True)
         return folder
 
     @classmethod
@@ -216,10 +223,68 @@ class Results:
         frame["value"] = frame["value"].astype(float)
         record = json.loads((folder / "results.json").read_text())
         record.pop("summary", None)
+        warnings = record.pop("warnings", [])
         folds = json.loads((folder / "folds.json").read_text())
-        return cls(frame, folds["manifest"], folds["folds"], record)
+        return cls(frame, folds["manifest"], folds["folds"], record, warnings=warnings)
 
     def to_json(self) -> dict[str, Any]:
         """Record, summary and manifest as one JSON-ready dict."""
-        return to_jsonable({**self.record, "summary": self.summary(ci=False).to_dict(orient="records"),
-                            "manifest": self.manifest})
+        return to_jsonable({**self.record, "warnings": self.warnings,
+                            "summary": self.summary(ci=False).to_dict(orient="records"), "manifest": self.manifest})
+
+
+# -- warnings --------------------------------------------------------------------------------------------------
+def unseen_class_warnings(y: np.ndarray, folds, classes, scope: str = "") -> list[str]:
+    """One warning per fold whose test side holds a class (or a label's positives) absent from its training side.
+
+    A pipeline cannot predict a class it never saw, so such a fold scores near zero whatever the features; the
+    usual cause is a plain group k-fold putting every object of a rare class into one test fold.
+    """
+    y = np.asarray(y)
+    where = f" [{scope}]" if scope else ""
+    out = []
+    for k, (train, test) in enumerate(folds):
+        if y.ndim == 1:
+            unseen = sorted(set(y[test].tolist()) - set(y[train].tolist()), key=str)
+            if scope:  # one label of a multilabel task on its own splits: only unseen positives matter
+                unseen = [c for c in unseen if c == 1]
+            names = [scope if scope else str(c) for c in unseen]
+            what = "positives of label" if scope else "class(es)"
+            n_test = int(np.isin(y[test], unseen).sum())
+        else:  # multilabel (0/1 columns) or multioutput (a class per column)
+            names, n_test = [], 0
+            for j, c in enumerate(classes):
+                col_train, col_test = set(y[train, j].tolist()), set(y[test, j].tolist())
+                missing = col_test - col_train
+                if y.dtype.kind in "iub" and set(np.unique(y).tolist()) <= {0, 1}:
+                    missing &= {1}  # a label whose positives are all in test
+                if missing:
+                    names.append(str(c) if len(missing) == 1 and missing == {1} else f"{c}={sorted(missing, key=str)}")
+            what = "label(s)/value(s)"
+        if names:
+            count = f" ({n_test} test trials)" if n_test else ""
+            out.append(f"fold {k}{where}: test {what} {names} never seen in training{count}; no pipeline can "
+                       "predict them, so this fold understates every score; choose a protocol that keeps every "
+                       "class in training (stratified_group_kfold, category_covering)")
+    return out
+
+
+def straddling_warnings(manifest: list[dict]) -> list[str]:
+    """One warning when objects straddle train and test in any fold (by design or not)."""
+    folds = [m for m in manifest if m.get("straddling_objects")]
+    if not folds:
+        return []
+    objects = sorted({o for m in folds for o in m["straddling_objects"]}, key=str)
+    return [f"{len(objects)} object(s) straddle train and test in {len(folds)} of {len(manifest)} folds "
+            f"(e.g. {objects[:3]}): these numbers describe new touches of known objects, not unfelt objects"]
+
+
+def uncomputed_metric_warnings(frame: pd.DataFrame) -> list[str]:
+    """One warning per pipeline and metric with folds whose value could not be computed (NaN)."""
+    bad = frame[frame["value"].isna()]
+    out = []
+    for (pipeline, metric), rows in bad.groupby(["pipeline", "metric"], sort=False):
+        folds = sorted(set(rows["fold"].tolist()))
+        out.append(f"metric {metric!r} could not be computed for pipeline {pipeline!r} in fold(s) {folds}; its "
+                   "mean is over the other folds")
+    return out

@@ -21,7 +21,6 @@ Example config::
 
 from __future__ import annotations
 
-import html
 import importlib
 import inspect
 import os
@@ -32,13 +31,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from sklearn.metrics import confusion_matrix
 from sklearn.pipeline import Pipeline, make_pipeline
 
 from ..model_selection import _splits as S
-from ..utils import logger, to_jsonable, write_json
+from ..utils import to_jsonable, write_json
 from ._evaluation import BASELINES, Evaluation
+from ._report import results_figures, write_results_report
 from ._results import Results
 from ._scoring import SCORERS
 from ._task import KINDS, Task, get_task
@@ -389,102 +387,8 @@ def run_evaluation(config: dict[str, Any], out_dir: str | os.PathLike, *, overwr
     tmp = out / ".summary.csv.tmp"
     summary.to_csv(tmp, index=False)
     os.replace(tmp, out / "summary.csv")
-    plots = _plots(out, results) if config["plots"] else []
-    _report(out, results, summary, config, plots)
+    figures = results_figures(results, out, summary=summary) if config["plots"] else []
+    write_results_report(results, out, title=f"hapticlearn evaluation: {config['name']}", summary=summary,
+                         figures=figures, n_boot=config["n_boot"], notes=["The config as run: config.json."])
     return results
 
-
-def _plots(out: Path, results: Results) -> list[str]:
-    """Headline score per pipeline, pooled confusion matrices (single-label, graded) or per-label F1 (multilabel)."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:  # pragma: no cover - matplotlib is the 'plot' extra
-        logger.warning("matplotlib not installed: no plots")
-        return []
-    record, frame = results.record, results.frame
-    metric = frame["metric"].iloc[0]  # the first scorer: the headline
-    title = f"{record['task']['name']} ({record['task']['data']} data); {record['protocol']['description']}"
-    files = []
-    heads = frame[(frame["metric"] == metric) & (frame["label"] == "")].groupby("pipeline", sort=False)["value"]
-    means, stds = heads.mean(), heads.std()
-    fig, ax = plt.subplots(figsize=(1.2 * len(means) + 2, 3))
-    colours = ["0.7" if p in BASELINES else "tab:blue" for p in means.index]
-    ax.bar(means.index, means.values, yerr=stds.fillna(0).values, color=colours, capsize=3)
-    ax.set_ylabel(f"{metric} (mean ± std over folds)")
-    ax.set_ylim(0, 1)
-    ax.set_title(title, fontsize=7)
-    fig.tight_layout()
-    files.append(_save(fig, out / "scores.png"))
-    pipelines = [p for p in means.index if p not in BASELINES]
-    if record["kind"] in ("single", "graded"):
-        classes = np.asarray(record["classes"], dtype=object)
-        fig, axes = plt.subplots(1, len(pipelines), figsize=(3.2 * len(pipelines), 3.4), squeeze=False)
-        for ax, name in zip(axes[0], pipelines):
-            y_true, y_pred, _ = results._pooled(name, "")
-            m = confusion_matrix(y_true.astype(str), y_pred.astype(str), labels=classes.astype(str))
-            ax.imshow(m, cmap="Blues")
-            ax.set_xticks(range(len(m)), classes, rotation=60, fontsize=6)
-            ax.set_yticks(range(len(m)), classes, fontsize=6)
-            for (i, j), v in np.ndenumerate(m):
-                ax.text(j, i, str(v), ha="center", va="center", fontsize=6)
-            ax.set_title(f"{name}: pooled test folds", fontsize=7)
-            ax.set_xlabel("predicted", fontsize=7)
-        axes[0][0].set_ylabel("true", fontsize=7)
-        fig.tight_layout()
-        files.append(_save(fig, out / "confusion.png"))
-    per_label = frame[(frame["metric"] == "f1") & (frame["label"] != "")]
-    if not per_label.empty:
-        table = per_label.groupby(["label", "pipeline"], sort=False)["value"].mean().unstack()
-        fig, ax = plt.subplots(figsize=(max(4, 0.4 * len(table) + 2), 3))
-        table.plot.bar(ax=ax, width=0.8)
-        ax.set_ylabel("F1 (mean over folds)")
-        ax.set_ylim(0, 1)
-        ax.set_title(title, fontsize=7)
-        ax.legend(fontsize=6)
-        fig.tight_layout()
-        files.append(_save(fig, out / "per_label_f1.png"))
-    return files
-
-
-def _save(fig, path: Path) -> str:
-    import matplotlib.pyplot as plt
-
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
-
-
-def _report(out: Path, results: Results, summary, config: dict[str, Any], plots: list[str]) -> None:
-    """A self-contained HTML page (the plots referenced beside it)."""
-    import yaml
-
-    e = html.escape
-    record, prot = results.record, results.record["protocol"]
-    warning = (
-        "<p style='color:#b00'><b>Objects straddle train and test in this protocol: these numbers describe new "
-        "touches of known objects, not unfelt objects.</b></p>" if prot["object_overlap"] else ""
-    )
-    imgs = "".join(f'<p><img src="{e(p)}" alt="{e(p)}"></p>' for p in plots)
-    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>hapticlearn evaluation</title>
-<style>body{{font-family:sans-serif;max-width:70em;margin:auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}
-table{{border-collapse:collapse}}pre{{background:#f6f6f6;padding:6px}}</style></head><body>
-<h1>hapticlearn evaluation: {e(config["name"])}</h1>
-<p>Task <code>{e(record["task"]["name"])}</code> ({e(record["kind"])}, <b>{e(record["task"]["data"])} data</b>):
-{e(record["task"]["description"])}; {record["n_trials"]} trials of {record["n_objects"]} objects; seed
-{record["seed"]}; created {e(record["created"])}.</p>
-<h2>Protocol</h2><p>{e(prot["description"])} ({prot["n_folds"]} folds); objects straddle train and test:
-<b>{"yes" if prot["object_overlap"] else "no"}</b></p>{warning}
-<h2>Scores</h2><p>Mean and std over folds, 95 % bootstrap CI over test objects ({config["n_boot"]} resamples; 0:
-none); <code>chance</code> guesses uniformly,
-<code>majority</code> predicts the most frequent training label.</p>
-{summary.to_html(index=False, float_format=lambda v: f"{v:.3f}", na_rep="")}
-<h2>Plots</h2>{imgs}
-<h2>Config</h2><pre>{e(yaml.safe_dump(to_jsonable(config), sort_keys=False))}</pre>
-<p>Full numbers: <code>results.csv</code>, <code>summary.csv</code>, <code>results.json</code>; folds and predictions:
-<code>folds.json</code>.</p></body></html>"""
-    tmp = out / ".report.html.tmp"
-    tmp.write_text(page)
-    os.replace(tmp, out / "report.html")
