@@ -45,7 +45,18 @@ from ._tactile_cnn import TactileCNN
 from ._visual import VisualClassifier
 from ._visual_net import VisualNet
 
-__all__ = ["ESTIMATORS", "NETWORKS", "save_model", "load_model", "export_onnx", "OnnxModel", "FORMAT_VERSION"]
+__all__ = [
+    "ESTIMATORS",
+    "NETWORKS",
+    "save_model",
+    "load_model",
+    "export_onnx",
+    "OnnxModel",
+    "FORMAT_VERSION",
+    "MAX_MODEL_WEIGHTS",
+    "MAX_INPUT_ELEMENTS",
+    "ModelFileError",
+]
 
 FORMAT_VERSION = 2
 #: the estimators a saved model may name
@@ -180,16 +191,86 @@ def _skeleton(config: dict[str, Any], *, device: str = "cpu") -> TorchClassifier
     return est
 
 
+#: Most weights (tensor elements) a saved model may hold, and the largest input a config may declare.
+MAX_MODEL_WEIGHTS = 500_000_000
+MAX_INPUT_ELEMENTS = 100_000_000
+
+
+class ModelFileError(ValueError):
+    """A saved model folder that cannot be loaded: the message names the file and what is wrong with it."""
+
+
+def _read_config(file: Path) -> dict[str, Any]:
+    try:
+        config = json.loads(file.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise ModelFileError(f"{file}: not UTF-8 text (byte {err.start})") from None
+    except json.JSONDecodeError as err:
+        raise ModelFileError(f"{file}: not valid JSON (line {err.lineno}, column {err.colno}: {err.msg})") from None
+    if not isinstance(config, dict):
+        raise ModelFileError(f"{file}: a model config is a JSON object, got {type(config).__name__}")
+    for key in ("estimator", "params", "heads", "input_shape", "y_ndim", "n_parameters", "n_epochs"):
+        if key not in config:
+            raise ModelFileError(f"{file}: field {key!r} is missing")
+    shapes = config["input_shape"].values() if isinstance(config["input_shape"], dict) else [config["input_shape"]]
+    for shape in shapes:
+        if not isinstance(shape, list) or not all(isinstance(n, int) and 0 < n <= MAX_INPUT_ELEMENTS for n in shape) \
+                or int(np.prod(shape, dtype=object)) > MAX_INPUT_ELEMENTS:
+            raise ModelFileError(f"{file}: input_shape {shape!r} is not a list of positive sizes of at most "
+                                 f"{MAX_INPUT_ELEMENTS:,} elements")
+    return config
+
+
+def _read_weights(file: Path) -> dict[str, torch.Tensor]:
+    """The tensors of ``weights.pt`` (``weights_only=True``: no code runs), all finite and within the size limit."""
+    if not file.is_file():
+        raise FileNotFoundError(f"{file}: the model's weights are missing")
+    try:
+        state = torch.load(file, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises UnpicklingError, RuntimeError, EOFError... for a damaged or foreign file
+        message = " ".join(str(err).split())[:200]
+        raise ModelFileError(f"{file}: not a weights file written by save_model ({type(err).__name__}: {message})") \
+            from None
+    if not isinstance(state, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor)
+                                              for k, v in state.items()):
+        raise ModelFileError(f"{file}: weights must map parameter names to tensors")
+    total = sum(v.numel() for v in state.values())
+    if total > MAX_MODEL_WEIGHTS:
+        raise ModelFileError(f"{file}: {total:,} weights is above the limit of {MAX_MODEL_WEIGHTS:,}")
+    for name, tensor in state.items():
+        if tensor.is_floating_point() or tensor.is_complex():
+            bad = int((~torch.isfinite(tensor)).sum())
+            if bad:
+                raise ModelFileError(f"{file}: {bad} of the {tensor.numel()} values of {name!r} are NaN or infinite; "
+                                     "a model with non-finite weights is refused")
+    return state
+
+
 def load_model(path: str | os.PathLike, *, device: str = "cpu") -> TorchClassifier:
-    """Read a model written by :func:`save_model`; weights are loaded with ``weights_only=True``."""
+    """Read a model written by :func:`save_model`; weights are loaded with ``weights_only=True``.
+
+    A damaged or tampered folder raises :class:`ModelFileError` (a ``ValueError``) naming the file: bad JSON,
+    missing fields, unknown estimators or networks, weights that are not tensors, do not fit the network, or
+    hold NaN or infinite values.
+    """
     path = Path(path)
-    config = json.loads((path / "config.json").read_text())
-    est = _skeleton(config, device=device)
-    state = torch.load(path / "weights.pt", map_location="cpu", weights_only=True)
+    config = _read_config(path / "config.json")
+    try:
+        est = _skeleton(config, device=device)
+    except (TypeError, KeyError, AttributeError, ValueError) as err:
+        what = f"field {err.args[0]!r} is missing" if isinstance(err, KeyError) else " ".join(str(err).split())
+        raise ModelFileError(f"{path / 'config.json'}: {what}") from None
+    state = _read_weights(path / "weights.pt")
     if est.scale_input:
+        if "mean" not in state or "std" not in state:
+            raise ModelFileError(f"{path / 'weights.pt'}: the input scaling ('mean', 'std') is missing")
         est.input_mean_, est.input_std_ = state["mean"].numpy(), state["std"].numpy()
-    _initialize_without_imagenet(est)
-    est.module_.load_state_dict(state, strict=True)
+    try:
+        _initialize_without_imagenet(est)
+        est.module_.load_state_dict(state, strict=True)
+    except (RuntimeError, TypeError, ValueError, KeyError) as err:
+        message = " ".join(str(err).split())[:300]
+        raise ModelFileError(f"{path}: the weights do not fit the network its config describes ({message})") from None
     est.module_.eval()
     return est
 
