@@ -44,7 +44,7 @@ PENN_ADJECTIVES: tuple[str, ...] = (
     "solid", "springy", "squishy", "sticky", "textured", "thick", "thin", "unpleasant",
 )  # fmt: skip
 
-#: The 47 static columns in stored order (``_derived/feature_columns.csv``; spec in docs/penn-static-features.md §4).
+#: The 47 static columns in stored order (``_derived/feature_columns.csv``; defined in docs/features-penn.md).
 PENN_STATIC_COLUMNS: tuple[str, ...] = (
     *(f"{feat}_f{k}" for feat in ("pdc_rise_count", "pdc_area", "pdc_max", "pac_energy", "pac_sc", "pac_sv",
                                   "pac_ss", "pac_sk", "tac_area", "tdc_exp_fit") for k in (0, 1)),

@@ -1,9 +1,10 @@
 """Numerical kernels of the PHAC static features (``penn`` and ``modern`` variants), on plain arrays.
 
 Everything here works on one finger's (or one trial's) arrays; :mod:`._phac_static` wraps it as a
-transformer. The ``penn_*`` functions follow ``docs/penn-static-features.md`` (the specification of the
-Penn team's 2013 code) including its legacy numerical details; the ``modern_*`` functions are the
-documented modern replacements (``docs/features-tactile.md``).
+transformer. The ``penn_*`` functions follow the column definitions of ``docs/features-penn.md`` (the
+developers' source is the shared specification of the Penn team's 2013 code), including its legacy
+numerical details; the ``modern_*`` functions are the documented modern replacements
+(``docs/features-tactile.md``).
 """
 
 from __future__ import annotations
@@ -172,6 +173,8 @@ def modern_tdc_time_constant(y: np.ndarray, sfreq: float) -> float:
 
     For each τ the best ``a, b`` are a linear least-squares solve, so only τ is searched (bounded, on a
     log scale, between one sample and 100 × the duration). No starting point, no budget, no sign flips.
+    A constant signal, or a fit that runs onto either bound (a straight line or a step: τ is not
+    identifiable), gives NaN rather than the bound's value.
     """
     y = np.asarray(y, dtype=float)
     if y.size < 4:
@@ -206,7 +209,13 @@ def modern_tdc_time_constant(y: np.ndarray, sfreq: float) -> float:
     res = scipy.optimize.minimize_scalar(
         residual, bounds=(grid[0], grid[-1]), method="bounded", options={"xatol": 1e-9}
     )
+    if min(res.x - lo, hi - res.x) < _AT_BOUND:
+        return float("nan")
     return float(np.exp(res.x))
+
+
+#: How close (in log τ) to a search bound a fit counts as having run onto it.
+_AT_BOUND = 1e-4
 
 
 # -- electrodes -------------------------------------------------------------------------------

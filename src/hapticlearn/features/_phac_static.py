@@ -13,6 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
 from ..preprocessing._tags import haptic_tags
+from ..utils._logging import logger
 from . import _phac_math as pm
 
 __all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features"]
@@ -139,10 +140,14 @@ def penn_static_features(
 class PHACStaticFeatures(TransformerMixin, BaseEstimator):
     """The 47 PHAC "static" features per EP (PDC, PAC spectrum, TAC, TDC, gripper, electrodes).
 
-    Follows Chu et al. 2013 (PHAC-1, paper 004) as specified, column by column, in
-    ``docs/penn-static-features.md``. Features are computed per trial (the electrode PCA is fitted on
-    each trial's own frames, as in the paper); ``fit`` only records the layout, so nothing can leak
-    between trials.
+    Follows Chu et al. 2013 (PHAC-1, paper 004); every column is defined in ``docs/features-penn.md``.
+    Features are computed per trial (the electrode PCA is fitted on each trial's own frames, as in the
+    paper); ``fit`` only records the layout, so nothing can leak between trials.
+
+    With the defaults, ``fit`` finds the BioTac fingers and the gripper a TrialSet has and says what it
+    used (``fingers_``, ``gripper_``; logged at INFO). Columns per EP: 10 per finger, 3 for the
+    gripper, 24 for the electrodes: 34 (one finger), 37 (one finger + gripper), 44 (two fingers),
+    47 (two fingers + gripper, the stored Penn layout).
 
     Parameters
     ----------
@@ -155,12 +160,15 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         (largest loading positive) and units of seconds.
     eps : list of str, optional
         EPs to describe (default: every EP all trials share, except ``baseline_ep``).
-    fingers : tuple of str, default=("biotac0", "biotac1")
+    fingers : tuple of str or "auto", default="auto"
         BioTac modalities (channels ``PDC``, ``TDC``, ``TAC``, ``E1``–``E19``); PAC is read from
-        ``<finger>_pac`` (one channel at 22 × the frame rate, or 22 packed channels).
-    gripper : str or None, default="gripper"
+        ``<finger>_pac`` (one channel at 22 × the frame rate, or 22 packed channels). ``"auto"``:
+        every modality of the first trial's EPs that has those channels and a ``<finger>_pac``, in
+        name order.
+    gripper : str, None or "auto", default="auto"
         Modality with the aperture channel (``aperture``/``JPos``…) and optionally the height ``z``.
-        ``None`` drops the three gripper columns.
+        ``None`` drops the three gripper columns; ``"auto"`` uses ``"gripper"`` where every trial has
+        it in every EP used, and drops the columns otherwise.
     baseline_ep : str or None, default=None
         EP whose per-channel means are the baseline (Penn: ``MOVE_ARM_START_POSITION``). ``None`` is
         the *blind* mode of the spec (§5.1): each EP's own means for PDC, TAC and PAC, raw TDC.
@@ -172,6 +180,10 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
     Attributes
     ----------
     eps_ : list of str
+    fingers_ : tuple of str
+        The BioTac modalities used.
+    gripper_ : str or None
+        The gripper modality used (``None``: no gripper columns).
     feature_names_out_ : ndarray of str
         ``ep__modality__channel__stat`` names; :data:`PENN_STATIC_NAMES` gives the stored names.
     penn_names_ : ndarray of str
@@ -186,12 +198,14 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
     >>> fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None)
     >>> fx.fit_transform(trials).shape
     (2, 34)
+    >>> PHACStaticFeatures(eps=["slide"]).fit(trials).fingers_  # what "auto" found
+    ('biotac0',)
     """
 
     _parameter_constraints: dict = {
         "mode": [StrOptions({"modern", "penn"})],
         "eps": [list, tuple, None],
-        "fingers": [list, tuple],
+        "fingers": [list, tuple, StrOptions({"auto"})],
         "gripper": [str, None],
         "baseline_ep": [str, None],
         "blind_baseline": [StrOptions({"ep_mean", "zero"})],
@@ -202,8 +216,8 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         *,
         mode="modern",
         eps=None,
-        fingers=("biotac0", "biotac1"),
-        gripper="gripper",
+        fingers="auto",
+        gripper="auto",
         baseline_ep=None,
         blind_baseline="ep_mean",
     ):
@@ -218,7 +232,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         return haptic_tags(super().__sklearn_tags__(), "trialset")
 
     def _column_layout(self) -> tuple[list[str], list[str]]:
-        fingers = list(self.fingers)
+        fingers = list(self.fingers_)
         n_f = len(fingers)
         names: list[str] = []
         penn: list[str] = []
@@ -230,8 +244,9 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
             penn += [f"pac_{short}_f{k}" for k in range(n_f)]
         names += [f"{f}__TAC__area" for f in fingers] + [f"{f}__TDC__time_constant" for f in fingers]
         penn += [f"tac_area_f{k}" for k in range(n_f)] + [f"tdc_exp_fit_f{k}" for k in range(n_f)]
-        if self.gripper is not None:
-            names += [f"{self.gripper}__aperture__min", f"{self.gripper}__aperture__mean", f"{self.gripper}__z__travel"]
+        if self.gripper_ is not None:
+            g = self.gripper_
+            names += [f"{g}__aperture__min", f"{g}__aperture__mean", f"{g}__z__travel"]
             penn += ["gripper_min", "gripper_mean", "transform_distance"]
         elec = "biotac" if n_f > 1 else fingers[0]
         for pc in (1, 2):
@@ -248,22 +263,65 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
             raise TypeError(f"PHACStaticFeatures needs a TrialSet (several modalities per EP), got {type(X).__name__}")
         if not len(X):
             raise ValueError("cannot fit on an empty TrialSet")
-        if not self.fingers:
-            raise ValueError("fingers must name at least one BioTac modality")
         eps = list(self.eps) if self.eps is not None else [e for e in X._common([t.eps for t in X], "EP")]
         self.eps_ = [e for e in eps if e != self.baseline_ep]
         if not self.eps_:
             raise ValueError("no EP to describe")
+        self.fingers_ = self._find_fingers(X[0]) if self.fingers == "auto" else tuple(self.fingers)
+        if not self.fingers_:
+            raise ValueError("fingers must name at least one BioTac modality")
+        self.gripper_ = self._find_gripper(X)
+        self._check_modalities(X)
         names, penn = self._column_layout()
         self.feature_names_out_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in names], dtype=object)
         self.penn_names_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in penn], dtype=object)
         self.n_features_in_ = self._n_channels(X[0])
         self._warned_height = False
+        logger.info(
+            "PHACStaticFeatures: EPs %s, fingers %s, gripper %s: %d columns per EP",
+            ", ".join(self.eps_), ", ".join(self.fingers_), self.gripper_ or "none (no gripper columns)",
+            len(names),
+        )
         return self
+
+    def _find_fingers(self, trial: Trial) -> tuple[str, ...]:
+        """BioTac-like modalities of ``trial``: PDC, TAC, TDC, E1–E19 and a ``<name>_pac`` beside them."""
+        needed = {"PDC", "TAC", "TDC", *(f"E{i}" for i in range(1, 20))}
+        signals = trial.signals[self.eps_[0]]
+        found = tuple(sorted(m for m, sig in signals.items() if needed <= set(sig.ch_names) and f"{m}_pac" in signals))
+        if not found:
+            raise ValueError(
+                f"trial {trial.trial_id!r}, EP {self.eps_[0]!r}: no BioTac modality found (channels PDC, TAC, TDC, "
+                f"E1–E19 and a '<name>_pac' modality); modalities present: {sorted(signals)}"
+            )
+        return found
+
+    def _find_gripper(self, X: TrialSet) -> str | None:
+        if self.gripper != "auto":
+            return self.gripper
+        has = all("gripper" in t.signals.get(ep, {}) for t in X for ep in self.eps_)
+        return "gripper" if has else None
+
+    def _check_modalities(self, X: TrialSet) -> None:
+        """Every trial has every modality used, in every EP used (one clear error, not a KeyError later)."""
+        mods = [m for f in self.fingers_ for m in (f, f"{f}_pac")] + ([self.gripper_] if self.gripper_ else [])
+        eps = self.eps_ + ([self.baseline_ep] if self.baseline_ep else [])
+        for trial in X:
+            for ep in eps:
+                if ep not in trial.signals:
+                    raise ValueError(f"trial {trial.trial_id!r} has no EP {ep!r}; it has {list(trial.signals)}")
+                missing = [m for m in mods if m not in trial.signals[ep]]
+                if missing:
+                    tactile_only = self.gripper_ in missing
+                    hint = " (pass gripper=None or gripper='auto' for tactile-only data)" if tactile_only else ""
+                    raise ValueError(
+                        f"trial {trial.trial_id!r}, EP {ep!r} has no modality {missing[0]!r}{hint}; "
+                        f"it has {sorted(trial.signals[ep])}"
+                    )
 
     def _n_channels(self, trial: Trial) -> int:
         """Input channels read from a trial: every finger, its PAC and the gripper, in every EP used."""
-        mods = [m for f in self.fingers for m in (f, f"{f}_pac")] + ([self.gripper] if self.gripper else [])
+        mods = [m for f in self.fingers_ for m in (f, f"{f}_pac")] + ([self.gripper_] if self.gripper_ else [])
         eps = self.eps_ + ([self.baseline_ep] if self.baseline_ep else [])
         return sum(trial.signals[ep][m].n_channels for ep in eps for m in mods if m in trial.signals.get(ep, {}))
 
@@ -302,15 +360,15 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         }
 
     def _gripper_arrays(self, trial: Trial, ep: str) -> tuple[np.ndarray, np.ndarray | None]:
-        sig = trial.signal(ep, self.gripper)
+        sig = trial.signal(ep, self.gripper_)
         ap = next((c for c in _APERTURE if c in sig.ch_names), None)
         if ap is None:
             raise ValueError(
                 f"trial {trial.trial_id!r}, EP {ep!r}: no aperture channel ({'/'.join(_APERTURE)}) in "
-                f"{self.gripper!r}, which has {list(sig.ch_names)}"
+                f"{self.gripper_!r}, which has {list(sig.ch_names)}"
             )
         height = None
-        for mod in (self.gripper, "kinematics"):
+        for mod in (self.gripper_, "kinematics"):
             if mod in trial.signals[ep]:
                 s = trial.signals[ep][mod]
                 hc = next((c for c in _HEIGHT if c in s.ch_names), None)
@@ -329,18 +387,19 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         check_is_fitted(self, "feature_names_out_")
         if not isinstance(X, TrialSet):
             raise TypeError(f"PHACStaticFeatures needs a TrialSet, got {type(X).__name__}")
+        self._check_modalities(X)
         out = np.empty((len(X), self.feature_names_out_.size))
         for i, trial in enumerate(X):
             row = []
             for ep in self.eps_:
                 fingers, sfreq = [], None
-                for f in self.fingers:
+                for f in self.fingers_:
                     arrays, _ = self._finger_arrays(trial, ep, f)
                     fingers.append(arrays)
                     sfreq = trial.signal(ep, f).sfreq
-                baselines = [self._baseline(trial, f) for f in self.fingers] if self.baseline_ep else None
+                baselines = [self._baseline(trial, f) for f in self.fingers_] if self.baseline_ep else None
                 aperture = height = None
-                if self.gripper is not None:
+                if self.gripper_ is not None:
                     aperture, height = self._gripper_arrays(trial, ep)
                 try:
                     values = penn_static_features(
@@ -354,12 +413,28 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
                     )
                 except ValueError as err:  # e.g. an EP too short for the rise window or the PAC spectrum
                     raise ValueError(f"trial {trial.trial_id!r}, EP {ep!r}: {err}") from None
-                if self.gripper is None:
-                    n_f = len(self.fingers)
+                if self.gripper_ is None:
+                    n_f = len(self.fingers_)
                     values = np.delete(values, np.arange(10 * n_f, 10 * n_f + 3))
                 row.append(values)
             out[i] = np.concatenate(row)
+        self._warn_unidentified_time_constants(out)
         return out
+
+    def _warn_unidentified_time_constants(self, out: np.ndarray) -> None:
+        """Modern mode's TDC time constant is NaN where the fit ran onto a bound (a flat or linear TDC): say so."""
+        if self.mode != "modern":
+            return
+        cols = np.flatnonzero(["__TDC__time_constant" in n for n in self.feature_names_out_])
+        n_nan = int(np.isnan(out[:, cols]).sum())
+        if n_nan:
+            warnings.warn(
+                f"the TDC time constant could not be identified for {n_nan} of {out.shape[0] * cols.size} "
+                "finger-EPs (a flat or linear temperature: the exponential fit runs onto a bound); those "
+                "values are NaN — impute them (e.g. SimpleImputer) or use a model that accepts NaN",
+                RuntimeWarning,
+                stacklevel=3,
+            )
 
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         check_is_fitted(self, "feature_names_out_")

@@ -15,7 +15,7 @@ Learners:
   object-aware CV on the training objects only (the paper picked the EP on test data and called that biased);
 - ``static_all_eps``: the same on all four EPs' 188 features (full mode only: it is the slow one);
 - ``svm_hmm_scores`` (**leaky**): linear SVM on the 16 shipped HMM log-likelihoods of each adjective. Penn trained
-  those HMMs on the positive trials of the test objects too (``docs/penn-static-features.md`` §6);
+  those HMMs on the positive trials of the test objects too (``docs/features-penn.md``, "The HMM scores");
 - modern baselines on the 188 static features: logistic regression on quantile-normalised features (the TDC column
   has outliers up to 3e12), and a class-balanced random forest (full mode only).
 
@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from sklearn.impute import SimpleImputer
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import QuantileTransformer
 
@@ -171,7 +172,7 @@ def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = Fal
 
 # -- the full raw pipeline on the synthetic PHAC preset ---------------------------------------------------------------
 
-_HMM_SENSORS = ("pac", "pdc", "electrodes", "tac")  # Penn's four HMM sensors (docs/penn-static-features.md §6)
+_HMM_SENSORS = ("pac", "pdc", "electrodes", "tac")  # Penn's four HMM sensors (docs/features-penn.md)
 _PHAC_EPS = ["squeeze", "hold", "slow_slide", "fast_slide"]
 
 
@@ -263,7 +264,11 @@ def run_synthetic(
         X["minirocket"] = X_raw
     evaluation = Evaluation(task, AdjectiveStratifiedObjectSplit(random_state=seed), out=out_dir, random_state=seed,
                             data=task_data)
-    results = evaluation.run({name: SafeBinaryClassifier(est) for name, est in learners.items()}, X=X)
+    pipelines = {name: SafeBinaryClassifier(est) for name, est in learners.items()}
+    # an unidentifiable TDC time constant is NaN (features' quality flag): imputed from the training trials
+    pipelines["static_best_ep"] = make_pipeline(SimpleImputer(strategy="median", keep_empty_features=True),
+                                                pipelines["static_best_ep"])
+    results = evaluation.run(pipelines, X=X)
     summary = results.summary(ci=False).query("metric == 'f1' and label == ''").set_index("pipeline")["mean"]
     results.record.update(
         reproduction={"name": "chu2013_synthetic", "data": str(data) if data else "sim.simulate('phac')",

@@ -99,7 +99,8 @@ def test_names_shapes_and_pipeline(demo):
     assert "slide__biotac0_pac__PAC__centroid" in names
     assert "slide__biotac0__electrodes_pc3__c0" == names[11]  # interleaved as stored by Penn
     assert fx.penn_names_[11] == "slide__elec_pc3_c0"
-    assert np.isfinite(X).all()
+    tdc = np.char.endswith(names.astype(str), "__TDC__time_constant")
+    assert np.isfinite(X[:, ~tdc]).all()  # only an unidentifiable TDC time constant may be NaN (tested below)
     out = make_pipeline(clone(fx), StandardScaler()).fit_transform(demo)
     assert out.shape == X.shape
 
@@ -140,8 +141,10 @@ def test_offset_invariance_of_baseline_free_columns(demo):
 def test_bad_input_errors(demo):
     with pytest.raises(TypeError, match="TrialSet"):
         PHACStaticFeatures().fit(np.zeros((2, 3, 4)))
-    with pytest.raises(KeyError, match="biotac1"):
-        PHACStaticFeatures(eps=["slide"], gripper=None).fit(demo).transform(demo)
+    with pytest.raises(ValueError, match="no modality 'biotac1'"):
+        PHACStaticFeatures(eps=["slide"], fingers=("biotac0", "biotac1"), gripper=None).fit(demo)
+    with pytest.raises(ValueError, match=r"no modality 'gripper' \(pass gripper=None"):
+        PHACStaticFeatures(eps=["slide"], gripper="gripper").fit(demo)
     with pytest.raises(Exception, match="mode"):
         PHACStaticFeatures(mode="fast").fit(demo)
 
@@ -301,6 +304,63 @@ def test_modern_features_end_to_end_on_biotac_slide(shared_datasets):
     trials = load_biotac_slide(data_home=shared_datasets, materials=[1, 20], trials=[1, 2])
     fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None)
     X = fx.fit_transform(trials)
-    assert X.shape == (4, 34) and np.isfinite(X).all()
-    tau = X[:, list(fx.get_feature_names_out()).index("slide__biotac0__TDC__time_constant")]
-    assert (tau > 0).all()  # least squares with a bounded time constant: no negative or runaway values
+    tdc = list(fx.get_feature_names_out()).index("slide__biotac0__TDC__time_constant")
+    assert X.shape == (4, 34) and np.isfinite(np.delete(X, tdc, axis=1)).all()
+    tau = X[:, tdc]
+    # least squares with a bounded time constant: no negative or runaway values; NaN where it ran onto a bound
+    assert ((tau > 0) | np.isnan(tau)).all() and np.nanmax(tau) < 100 * 8.0
+
+
+# -- which modalities a TrialSet has, and quality flags ------------------------------------------
+def _tactile_only(trials, fingers=("biotac0",)):
+    """``trials`` with only the named BioTac modalities (and their PAC): no gripper, no kinematics."""
+    keep = {m for f in fingers for m in (f, f"{f}_pac")}
+    return TrialSet([
+        Trial({ep: {m: s for m, s in sigs.items() if m in keep} for ep, sigs in t.signals.items()},
+              object_id=t.object_id, trial_id=t.trial_id)
+        for t in trials
+    ])
+
+
+def test_auto_finds_the_fingers_and_drops_a_missing_gripper(demo):
+    tactile = _tactile_only(demo)
+    fx = PHACStaticFeatures(eps=["slide"]).fit(tactile)
+    assert fx.fingers_ == ("biotac0",) and fx.gripper_ is None
+    assert fx.transform(tactile).shape == (len(demo), 34)  # 10 per finger + 24 electrodes, no gripper columns
+    assert not any("gripper" in n for n in fx.get_feature_names_out())
+
+
+def test_auto_column_counts_per_ep():
+    from hapticlearn.sim import simulate
+
+    trials = simulate("phac", size="tiny", random_state=0, verbose=False)[:2]
+    ep = trials.eps[0]
+    both = PHACStaticFeatures(eps=[ep]).fit(trials)
+    assert both.fingers_ == ("biotac0", "biotac1") and both.gripper_ == "gripper"
+    assert len(both.get_feature_names_out()) == 47  # the stored Penn layout
+    assert len(PHACStaticFeatures(eps=[ep], gripper=None).fit(trials).get_feature_names_out()) == 44
+    assert len(PHACStaticFeatures(eps=[ep], fingers=("biotac1",)).fit(trials).get_feature_names_out()) == 37
+
+
+def test_auto_without_any_biotac_is_a_clear_error(demo):
+    no_biotac = TrialSet([Trial({"slide": {}}, object_id="a", trial_id="a1")])
+    with pytest.raises(ValueError, match="no BioTac modality found"):
+        PHACStaticFeatures(eps=["slide"]).fit(no_biotac)
+
+
+def test_flat_or_linear_temperature_gives_nan_time_constant_not_the_bound():
+    t = np.arange(1000) / 100
+    rng = np.random.default_rng(0)
+    assert np.isnan(pm.modern_tdc_time_constant(2000 + rng.normal(0, 1, 1000), 100))  # flat + noise
+    assert np.isnan(pm.modern_tdc_time_constant(2000 + 0.5 * t, 100))  # a line: tau -> infinity
+    assert np.isnan(pm.modern_tdc_time_constant(np.full(1000, 2000.0), 100))  # constant
+    tau = pm.modern_tdc_time_constant(2000 + 30 * np.exp(-t / 2) + rng.normal(0, 0.1, 1000), 100)
+    assert tau == pytest.approx(2.0, rel=0.01)  # a real exponential is still found
+
+
+def test_unidentified_time_constants_are_reported(demo):
+    fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None).fit(demo)
+    tdc = np.char.endswith(fx.get_feature_names_out().astype(str), "__TDC__time_constant")
+    with pytest.warns(RuntimeWarning, match=r"TDC time constant could not be identified for \d+ of 6"):
+        X = fx.transform(demo)
+    assert np.isnan(X[:, tdc]).any()
