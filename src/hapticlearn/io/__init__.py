@@ -20,14 +20,17 @@ from ._import_spec import ImportSpec
 from ._import_table import import_table
 from ._lerobot import export_lerobot, import_lerobot
 from ._mne import MNE_UNITS, from_mne, to_mne
+from ._nwb import from_nwb, to_nwb
 
 __all__ = [
     "DATAFRAME_COLUMNS",
     "MNE_UNITS",
     "from_dataframe",
     "from_mne",
+    "from_nwb",
     "to_dataframe",
     "to_mne",
+    "to_nwb",
     "COMPRESSIONS",
     "DEFAULT_COMPRESSION",
     "FORMAT_NAME",
