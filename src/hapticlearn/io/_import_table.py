@@ -42,8 +42,14 @@ TABLE_OPTIONS = (
 )
 
 
-def _read_parquet(path: Path, needed: set[str]) -> tuple[list[str], dict[str, np.ndarray], np.ndarray]:
-    """The header and the ``needed`` columns of a Parquet file; a list column becomes ``(n_rows, width)``."""
+def _read_parquet(
+    path: Path, needed: set[str]
+) -> tuple[list[str], dict[str, np.ndarray], np.ndarray, dict[int, tuple[str, str]]]:
+    """The header and the ``needed`` columns of a Parquet file; a list column becomes ``(n_rows, width)``.
+
+    Also returns the rows whose vectors are unusable, ``{row: (column, reason)}``: they fail their
+    trial only.
+    """
     try:
         import pyarrow.parquet as pq
     except ImportError as err:  # pragma: no cover - pyarrow is in the 'tables' extra
@@ -61,13 +67,14 @@ def _read_parquet(path: Path, needed: set[str]) -> tuple[list[str], dict[str, np
         dup = next(h for h in header if header.count(h) > 1)
         raise ImportValidationError(path, None, dup, "duplicate column name")
     columns = {}
+    bad_rows: dict[int, tuple[str, str]] = {}
     for j, name in enumerate(header):
         if name not in needed:  # unmapped columns listed under 'ignore' are not read
             continue
         col = table.column(j)
         try:
             if _is_vector(col.type):
-                values = _vectors(col, path, name)
+                values = _vectors(col, path, name, bad_rows)
             else:
                 values = col.to_numpy(zero_copy_only=False)
                 if values.dtype.kind not in "fiub":
@@ -77,7 +84,7 @@ def _read_parquet(path: Path, needed: set[str]) -> tuple[list[str], dict[str, np
         except Exception as err:  # pyarrow's conversions raise ArrowInvalid, ArrowNotImplementedError, ...
             raise ImportValidationError(path, None, name, f"cannot read this column ({err})") from None
         columns[name] = values
-    return header, columns, np.arange(table.num_rows, dtype=np.int64)
+    return header, columns, np.arange(table.num_rows, dtype=np.int64), bad_rows
 
 
 def _is_vector(type_: Any) -> bool:
@@ -86,8 +93,11 @@ def _is_vector(type_: Any) -> bool:
     return pa.types.is_list(type_) or pa.types.is_large_list(type_) or pa.types.is_fixed_size_list(type_)
 
 
-def _vectors(col: Any, path: Path, name: str) -> np.ndarray:
-    """A list column as ``(n_rows, width)`` floats: every non-null list of one length; a null list is a row of NaN."""
+def _vectors(col: Any, path: Path, name: str, bad_rows: dict[int, tuple[str, str]]) -> np.ndarray:
+    """A list column as ``(n_rows, width)`` floats; a null list is a row of NaN.
+
+    The width is the most common length; rows of another length are added to ``bad_rows``.
+    """
     import pyarrow as pa
     import pyarrow.compute as pc
 
@@ -99,20 +109,21 @@ def _vectors(col: Any, path: Path, name: str) -> np.ndarray:
     present = lengths >= 0
     if not present.any():
         raise ImportValidationError(path, None, name, "every vector in this column is empty (null)")
-    width = int(lengths[present][0])
-    bad = np.flatnonzero(present & (lengths != width))
-    if bad.size:
-        raise ImportValidationError(
-            path,
-            int(bad[0]),
-            name,
-            f"a vector of {lengths[bad[0]]} values where row {int(np.argmax(present))} has {width}",
-        )
+    width = int(np.bincount(lengths[present]).argmax())
     if width == 0:
         raise ImportValidationError(path, int(np.argmax(present)), name, "empty vectors: no values")
     flat = pc.list_flatten(col).cast(pa.float64()).to_numpy(zero_copy_only=False)
+    ends = np.cumsum(np.where(present, lengths, 0))
+    good = present & (lengths == width)
     out = np.full((len(lengths), width), np.nan)
-    out[present] = flat.reshape(-1, width)
+    if good.all():
+        out[:] = flat.reshape(-1, width)
+    else:
+        for i in np.flatnonzero(good):
+            out[i] = flat[ends[i] - width : ends[i]]
+        typical = int(np.argmax(good))
+        for i in np.flatnonzero(present & ~good):
+            bad_rows.setdefault(int(i), (name, f"a vector of {lengths[i]} values where row {typical} has {width}"))
     return out
 
 
@@ -187,6 +198,7 @@ def _trial_pieces(
     spec: ImportSpec,
     modalities: Sequence[ModalitySpec],
     ep_modalities: Mapping[str, Sequence[str]] | None = None,
+    bad_rows: Mapping[int, tuple[str, str]] | None = None,
 ) -> list[Piece]:
     """The one piece of trial ``trial_id`` (rows ``idx`` of the table): its EPs, object and metadata.
 
@@ -194,6 +206,10 @@ def _trial_pieces(
     every EP has every modality.
     """
     r = rows[idx]
+    if bad_rows:
+        for row in r.tolist():
+            if row in bad_rows:
+                raise ImportValidationError(file, row, *bad_rows[row])
     oc = spec.object_column
     if oc is None:
         object_id = str(spec.object)
@@ -344,10 +360,10 @@ def read_table(
         raise ImportValidationError(path, None, "", "no such file")
     parquet = path.suffix.lower() in (".parquet", ".pq")
     if parquet:
-        header, columns, rows = _read_parquet(path, set(expected))
+        header, columns, rows, bad_rows = _read_parquet(path, set(expected))
     else:
         text = read_csv_text(path)
-        header, columns, rows = text.header, text.columns, text.lines
+        header, columns, rows, bad_rows = text.header, text.columns, text.lines, {}
     for column, constant, what in (("object", "object", "object"), ("ep", "ep", "EP")):
         if getattr(given, f"{column}_column") is None and getattr(given, constant) is None and column not in header:
             raise ImportValidationError(
@@ -381,7 +397,7 @@ def read_table(
             file,
             trial,
             _key(columns[oc][idx[0]]) if oc is not None else str(spec.object),
-            partial(_trial_pieces, file, trial, idx, columns, rows, spec, modalities, ep_modalities),
+            partial(_trial_pieces, file, trial, idx, columns, rows, spec, modalities, ep_modalities, bad_rows),
         )
         for trial, idx in progress(groups, desc="importing trials", verbose=verbose)
     )
