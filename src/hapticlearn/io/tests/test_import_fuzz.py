@@ -45,6 +45,17 @@ if PROFILE not in N_CASES:  # pragma: no cover - a typo in the environment
 
 pytestmark = pytest.mark.fuzz
 
+
+@pytest.fixture(autouse=True)
+def _quiet_logger():
+    """Skip-mode imports log a warning each; thousands of cases would bury the counts."""
+    from hapticlearn.utils import logger
+
+    level = logger.level
+    logger.setLevel("ERROR")
+    yield
+    logger.setLevel(level)
+
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 #: Text that Python's float() reads but the importers must refuse (issue 14), and plain junk.
 BAD_NUMBERS = [
