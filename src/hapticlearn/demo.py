@@ -79,24 +79,15 @@ def run_demo(
 
 
 def _plot_confusion(cm: np.ndarray, classes, path: Path) -> str | None:
+    """The test confusion matrix (normalised per true class, counts in the cells) via :mod:`hapticlearn.plotting`."""
     try:
-        import matplotlib
+        from .plotting import plot_confusion_matrix, save_figure
+        from .plotting._base import pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        pyplot()
     except ImportError:
         logger.warning("matplotlib not installed (pip install 'hapticlearn[plot]'); no confusion-matrix figure")
         return None
-    fig, ax = plt.subplots(figsize=(4.5, 4))
-    ax.imshow(cm, cmap="Blues")
-    ax.set_xticks(range(len(classes)), [str(c) for c in classes], rotation=45, ha="right")
-    ax.set_yticks(range(len(classes)), [str(c) for c in classes])
-    for (i, j), v in np.ndenumerate(cm):
-        ax.text(j, i, str(v), ha="center", va="center", color="white" if v > cm.max() / 2 else "black")
-    ax.set_xlabel("predicted")
-    ax.set_ylabel("true")
-    ax.set_title("Material of unfelt objects")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
+    fig = plot_confusion_matrix(cm, classes, title=f"Material of unfelt objects ({int(cm.sum())} test trials, "
+                                "simulated data)")
+    return save_figure(fig, path).name
