@@ -121,6 +121,7 @@ def run_benchmark(
     overwrite: bool = False,
     n_threads: int | None = None,
     device: str | None = None,
+    only_finished: bool = False,
 ) -> BenchmarkResults:
     """Run the benchmark into ``out`` and write the tidy results, the leaderboard and the per-task details.
 
@@ -128,15 +129,16 @@ def run_benchmark(
     reason recorded). ``pipelines``: pipeline names to keep (default: all; ``--fast`` leaves the slow ones out).
     ``overwrite``: recompute pipelines that finished earlier (default: read them back). ``n_threads``: cap on the
     BLAS/OpenMP threads (1 on a shared machine: oversubscribed OpenMP ran gradient boosting many times slower).
-    ``device``: torch device of the neural pipelines (``"cuda"``; default each pipeline's, the CPU).
-    Same seed, same numbers.
+    ``only_finished``: compute nothing new, only gather the pipelines that finished under ``out`` (the leaderboard
+    of what ran, e.g. after runs of one task at a time). ``device``: torch device of the neural pipelines
+    (``"cuda"``; default each pipeline's, the CPU). Same seed, same numbers.
     """
     if n_threads is not None:
         from threadpoolctl import threadpool_limits
 
         with threadpool_limits(n_threads):
             return run_benchmark(out, tasks=tasks, pipelines=pipelines, fast=fast, seed=seed, data_home=data_home,
-                                 overwrite=overwrite, device=device)
+                                 overwrite=overwrite, device=device, only_finished=only_finished)
     out = Path(out)
     names = list(tasks) if tasks is not None else list_benchmark_tasks()
     selected = [get_benchmark_task(n) for n in names]  # unknown names fail before anything runs
@@ -179,6 +181,8 @@ def run_benchmark(
         res, timing = _run_one(evaluation("baselines"), folder / "baselines", base, {}, (), overwrite)
         task_results["baselines"], timings[task.name]["baselines"] = res, timing
         for name, spec in pipes.items():
+            if only_finished and not (folder / slug(name) / "results.json").exists():
+                continue
             X = {name: setup.inputs[spec.input]} if spec.input is not None else {}
             estimator = on_device(spec.make(seed, fast), device)
             res, timing = _run_one(evaluation(slug(name)), folder / slug(name), {name: estimator}, X,

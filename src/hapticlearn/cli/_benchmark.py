@@ -29,6 +29,9 @@ def register(app: typer.Typer) -> None:
         device: Annotated[
             str | None, typer.Option("--device", help="Torch device of the neural pipelines (e.g. cuda).")
         ] = None,
+        only_finished: Annotated[
+            bool, typer.Option("--only-finished", help="Compute nothing: gather the pipelines finished under OUT.")
+        ] = False,
         list_only: Annotated[bool, typer.Option("--list", help="List the tasks and their pipelines; run nothing.")]
         = False,
         data_home: DataHome = None,
@@ -58,7 +61,8 @@ def register(app: typer.Typer) -> None:
             return
         try:
             bench = run_benchmark(out, tasks=tasks, pipelines=pipelines, fast=fast, seed=seed, data_home=data_home,
-                                  overwrite=overwrite, n_threads=threads, device=device)
+                                  overwrite=overwrite, n_threads=threads, device=device,
+                                  only_finished=only_finished)
         except KeyError as err:
             fail(str(err.args[0]))
         except (FileNotFoundError, FileExistsError, ValueError) as err:
