@@ -39,11 +39,12 @@ _MAX_DENOMINATOR = 128
 def _resample_antialiased(x: np.ndarray, n: int) -> np.ndarray:
     """Down-sample each row of ``x`` onto ``n`` points with a low-pass (anti-aliasing) polyphase filter.
 
-    ``scipy.signal.resample_poly`` by the nearest rational factor ``up/down`` (denominator at most
-    ``_MAX_DENOMINATOR``), padding with a fitted line so that offsets and ramps keep their edges. The
-    filtered samples are then interpolated onto the same grid as up-sampling uses (``n`` points from
-    the first to the last sample), which gives exactly ``n`` points; past the last filtered sample the
-    line through the last two is extended (less than one output sample).
+    The straight line through each row's first and last samples is taken out, so offsets (a BioTac
+    reads ~2000 counts) and ramps pass exactly and the row starts and ends at 0 for the filter's zero
+    padding; the rest goes through ``scipy.signal.resample_poly`` by the nearest rational factor
+    ``up/down`` (denominator at most ``_MAX_DENOMINATOR``), is interpolated onto the same grid as
+    up-sampling uses (``n`` points from the first to the last sample; past the last filtered sample the
+    line through the last two is extended, less than one output sample), and the line is added back.
     """
     from fractions import Fraction
 
@@ -53,7 +54,9 @@ def _resample_antialiased(x: np.ndarray, n: int) -> np.ndarray:
     ratio = Fraction(n, n_in).limit_denominator(max(_MAX_DENOMINATOR, -(-n_in // n)))
     if ratio == 0:
         ratio = Fraction(1, -(-n_in // n))
-    y = resample_poly(x, ratio.numerator, ratio.denominator, axis=1, padtype="line")
+    first, last = x[:, :1], x[:, -1:]
+    line = first + (last - first) * (np.arange(n_in) / (n_in - 1))
+    y = resample_poly(x - line, ratio.numerator, ratio.denominator, axis=1)
     pos = np.arange(y.shape[1]) * (ratio.denominator / ratio.numerator)
     target = np.linspace(0.0, n_in - 1.0, n)
     out = np.stack([np.interp(target, pos, row) for row in y])
@@ -61,8 +64,7 @@ def _resample_antialiased(x: np.ndarray, n: int) -> np.ndarray:
     if beyond.any() and y.shape[1] > 1:
         slope = (y[:, -1] - y[:, -2]) / (pos[-1] - pos[-2])
         out[:, beyond] = y[:, -1:] + slope[:, np.newaxis] * (target[beyond] - pos[-1])
-    return out
-
+    return out + first + (last - first) * (target / (n_in - 1))
 
 def _merge_tables(tables: list[pd.DataFrame], what: str) -> pd.DataFrame:
     """Stack per-object tables into one row per object; where an object appears twice its values must agree.
