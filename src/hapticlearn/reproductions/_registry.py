@@ -42,10 +42,29 @@ def register(name: str, *, paper: str, description: str, default_data: str = "sy
     def decorator(func: RunFunction) -> RunFunction:
         if name in REPRODUCTIONS:
             raise ValueError(f"reproduction {name!r} is registered twice")
-        REPRODUCTIONS[name] = Reproduction(name, paper, description, func, default_data)
-        return func
+        run = _reporting(func, name, paper)
+        REPRODUCTIONS[name] = Reproduction(name, paper, description, run, default_data)
+        return run
 
     return decorator
+
+
+def _reporting(func: RunFunction, name: str, paper: str) -> RunFunction:
+    """``func`` that, once it has run, writes the ``report.html`` of every Results folder it saved (one template
+    for every reproduction: :func:`~hapticlearn.reproductions._report.write_reproduction_report`)."""
+    import functools
+    import sys
+
+    @functools.wraps(func)
+    def run(out_dir, *args: Any, **kwargs: Any) -> dict[str, Any]:
+        result = func(out_dir, *args, **kwargs)
+        from ._report import write_reproduction_report
+
+        published = getattr(sys.modules.get(func.__module__), "PUBLISHED", None)
+        write_reproduction_report(out_dir, name=name, paper=paper, published=published, seed=kwargs.get("seed", 0))
+        return result
+
+    return run
 
 
 def get_reproduction(name: str) -> Reproduction:

@@ -200,30 +200,29 @@ def _learning_curve(trials, feats, budgets, out_dir: Path, cfg, seed: int, cache
 
 
 def _plot_curve(points: dict, path: Path) -> str | None:
-    """Accuracy against training budget per pipeline, chance dashed (paper 002, Fig. 8); None without matplotlib."""
+    """Accuracy against training budget per pipeline, chance and majority lines (paper 002, Fig. 8), from
+    :mod:`hapticlearn.plotting`; None without matplotlib."""
     try:
-        import matplotlib
+        from ..plotting import plot_learning_curve, save_figure
+        from ..plotting._base import pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
     except ImportError:
         return None
     budgets = [int(b) for b in points]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for ax, blotted in zip(axes, (False, True)):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True, layout="constrained")
+    for ax, blotted in zip(axes, (False, True), strict=True):
         names = [n for n in next(iter(points.values()))["pipelines"] if n.startswith("blotted/") == blotted
                  or (blotted and n.startswith("touch"))]
-        for name in names:
-            ax.plot(budgets, [points[str(b)]["pipelines"][name]["mean"] for b in budgets], marker="o", label=name)
-        ax.plot(budgets, [points[str(b)]["chance"] for b in budgets], "k--", label="chance")
-        ax.set(title="blotted photos at test" if blotted else "unaltered photos", xlabel="training samples per "
-               "object and modality", ylim=(0, 1), xticks=budgets)
-        ax.legend(fontsize=7)
-    axes[0].set_ylabel("accuracy (VT60 instance task)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
+        scores = {n: [points[str(b)]["pipelines"][n]["mean"] for b in budgets] for n in names}
+        low = {n: [points[str(b)]["pipelines"][n]["ci95"][0] for b in budgets] for n in names}
+        high = {n: [points[str(b)]["pipelines"][n]["ci95"][1] for b in budgets] for n in names}
+        plot_learning_curve(budgets, scores, ax=ax, low=low, high=high,
+                            chance=[points[str(b)]["chance"] for b in budgets],
+                            majority=[points[str(b)]["majority"] for b in budgets],
+                            xlabel="training samples per object and modality", ylabel="accuracy (VT60 instance task)",
+                            title="blotted photos at test" if blotted else "unaltered photos")
+    return save_figure(fig, path).name
 
 
 @register(

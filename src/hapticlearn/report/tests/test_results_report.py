@@ -66,3 +66,21 @@ def test_a_covering_protocol_has_no_unseen_class_and_straddling_is_flagged(tmp_p
     assert any("straddle train and test in 1 of 1 folds" in w for w in within.warnings)
     page = write_results_report(within, tmp_path, n_boot=0).read_text()
     assert '<span class="flag">yes</span>' in page and "not unfelt objects" in page
+
+
+def test_reproduction_report_per_folder_and_combined(tmp_path):
+    from hapticlearn.reproductions._report import published_figures, write_reproduction_report
+
+    assert published_figures({"vision": {"": 0.86}, "touch": 0.43, "odd": {"acc": 1}, "flag": True}) == {
+        "vision": 0.86, "touch": 0.43}
+    for folder, splits in (("a", 2), ("b", 3)):
+        Evaluation("demo/material", ObjectStratifiedGroupKFold(splits, random_state=0), out=tmp_path / folder).run(
+            {"prior": DummyClassifier(strategy="prior")})
+    top = write_reproduction_report(tmp_path, name="demo2026", paper="a paper", published={"prior": 0.3}, n_boot=10)
+    assert top == tmp_path / "report.html"
+    page = top.read_text()
+    head = re.search(r'<table id="headline".*?</table>', page, re.S)[0]
+    assert head.count("<tr") == 1 + 12 and ">a<" in head and ">b<" in head  # 2 folders x 3 pipelines x 2 metrics
+    assert "0.300" in head  # the published figure beside our number
+    assert (tmp_path / "a" / "report.html").is_file() and (tmp_path / "b" / "scores.png").is_file()
+    assert write_reproduction_report(tmp_path / "empty", name="x", paper="y") is None
