@@ -6,6 +6,7 @@ majority beside every score) and writes the tidy results, the leaderboard (CSV, 
 details; ``hapticlearn benchmark`` is the same from the command line.
 """
 
+from ._canary import run_canary
 from ._leaderboard import LEADERBOARD_COLUMNS, leaderboard, to_markdown, write_leaderboard
 from ._protocols import RepeatedObjectGroupKFold
 from ._runner import BenchmarkResults, run_benchmark, slug
@@ -34,6 +35,7 @@ __all__ = [
     "list_benchmark_tasks",
     "register_benchmark_task",
     "run_benchmark",
+    "run_canary",
     "slug",
     "to_markdown",
     "write_leaderboard",

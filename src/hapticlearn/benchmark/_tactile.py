@@ -58,6 +58,13 @@ def _hgb(seed: int, fast: bool):
                                           random_state=seed)
 
 
+def _soft_vote(seed: int, fast: bool):
+    """Mean of the probabilities of the quantile logistic regression and the boosting (two different biases)."""
+    from sklearn.ensemble import VotingClassifier
+
+    return VotingClassifier([("logreg", _logreg(seed)), ("hgb", _hgb(seed, True))], voting="soft")
+
+
 def _rocket(kind: str, seed: int, fast: bool):
     return make_classifier(kind, random_state=seed, n_kernels=1000 if fast else 10000)
 
@@ -134,6 +141,10 @@ def _penn_pipelines(per_label: bool) -> dict[str, BenchmarkPipeline]:
         "logreg_threshold": BenchmarkPipeline(
             lambda seed, fast: wrap(ObjectThresholdClassifier(_logreg(seed), cv=3, random_state=seed)), "static",
             description="the same, its decision threshold tuned for F1 on inner object folds"),
+        "ensemble_threshold": BenchmarkPipeline(
+            lambda seed, fast: wrap(ObjectThresholdClassifier(_soft_vote(seed, fast), cv=3, random_state=seed)),
+            "static", description="soft vote of the logistic regression and boosting, threshold tuned on inner "
+            "object folds"),
         "hgb_static": BenchmarkPipeline(
             lambda seed, fast: wrap(_hgb(seed, fast)), "static",
             description="188 static features → HistGradientBoosting"),

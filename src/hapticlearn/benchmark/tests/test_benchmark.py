@@ -150,3 +150,12 @@ def test_real_fast_penn_and_slides(shared_datasets, tmp_path):
     slide = board.loc[("slide20/roughness", "stats_logreg")]
     assert slide["n_objects"] == 6 and slide["n_folds"] == 6  # leave-one-material-out over 6 materials
     assert not slide["object_overlap"]
+
+
+def test_canary_on_the_demo_task_scores_like_chance(tmp_path):
+    from hapticlearn.benchmark import run_canary
+
+    res = run_canary(DEMO, "stats_logreg", tmp_path, fast=True)
+    assert res["metric"] == "accuracy" and res["low"] <= res["high"]
+    assert res["passed"]  # permuted labels: an honest pipeline stays inside the null interval
+    assert (tmp_path / "demo_material" / "stats_logreg" / "results.json").is_file()
