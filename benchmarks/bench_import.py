@@ -1,9 +1,13 @@
 """Import speed and peak memory of the importers of users' own recordings.
 
 Generates ``N_TRIALS`` trials (two EPs, 300 samples, 8 channels at 100 Hz) as a CSV folder, NPZ
-archives with a metadata CSV, and a long-format Parquet table, then times each importer. The
-reference is a bare ``pandas.read_csv`` of the same CSV files (no validation, no container), timed
-in the same run. Usage: ``python benchmarks/bench_import.py [N_TRIALS]`` (default 200).
+archives with a metadata CSV, a long-format Parquet table and a LeRobot-style table (one
+``list<double>`` column per modality), then times each importer. References, timed in the same
+run: a bare ``pandas.read_csv`` of the same CSV files (no validation, no container), a bare
+``pyarrow.parquet.read_table`` of the LeRobot table with its vector columns turned into arrays, and
+NumPy's ``astype(float64)`` for the strict number parser on 10^6 text cells (which also refuses
+``1_000``, non-ASCII digits and Unicode spaces). Usage: ``python benchmarks/bench_import.py [N_TRIALS]``
+(default 200).
 """
 
 from __future__ import annotations
@@ -17,7 +21,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hapticlearn.io import import_csv, import_npz, import_table
+from hapticlearn import Signal, Trial, TrialSet
+from hapticlearn.io import export_lerobot, import_csv, import_lerobot, import_npz, import_table
+from hapticlearn.io._import_values import to_float
 
 N_TRIALS = int(sys.argv[1]) if len(sys.argv) > 1 else 200
 N_SAMPLES = 300
@@ -92,6 +98,47 @@ def main() -> None:
             "import_table parquet (validated)",
             lambda: import_table(root / "long.parquet", modalities=MODALITIES, time="time", verbose=False),
         )
+
+        trials = TrialSet(
+            [
+                Trial(
+                    {
+                        "squeeze": {"biotac0": Signal(rng.normal(size=(22, 150)), 100.0, [f"c{j}" for j in range(22)])},
+                        "hold": {"biotac0": Signal(rng.normal(size=(22, 150)), 100.0, [f"c{j}" for j in range(22)])},
+                    },
+                    trial_id=f"t{i}",
+                    object_id=f"obj{i % 20:02d}",
+                )
+                for i in range(N_TRIALS)
+            ]
+        )
+        lerobot = root / "lerobot.parquet"
+        measure(
+            "export_lerobot (22-channel vectors)", lambda: (trials, export_lerobot(trials, lerobot, overwrite=True))
+        )
+
+        def read_vectors():
+            import pyarrow.compute as pc
+            import pyarrow.parquet as pq
+
+            table = pq.read_table(lerobot)
+            col = table.column("observation.biotac0").combine_chunks()
+            return [pc.list_flatten(col).to_numpy().reshape(-1, 22)] * N_TRIALS
+
+        ref = measure("reference: pyarrow read + vectors", read_vectors)
+        wall = measure("import_lerobot (validated)", lambda: import_lerobot(lerobot, verbose=False))
+        print(f"  import_lerobot / pyarrow read = {wall / ref:.2f}")
+
+    cells = np.array([repr(v) for v in rng.normal(size=1_000_000).tolist()], dtype=object)
+    rows = np.arange(len(cells))
+    start = time.perf_counter()
+    cells.astype(np.float64)
+    ref = time.perf_counter() - start
+    start = time.perf_counter()
+    to_float(cells, "bench", rows, "x")
+    wall = time.perf_counter() - start
+    print(f"{'reference: astype(float64), 1e6 cells':<34} {ref:7.2f} s")
+    print(f"{'strict to_float, 1e6 cells':<34} {wall:7.2f} s  (strict / astype = {wall / ref:.2f})")
 
 
 if __name__ == "__main__":
