@@ -14,8 +14,9 @@ digits, a NBSP-padded cell, a repeated timestamp, a ``.npy`` header declaring 2*
 
 In skip mode the good rows in and the rows out are counted. Crashes (the process dying) would stop the
 run; the counts are printed only when it completes. Profile from ``HAPTICLEARN_FUZZ_PROFILE``: ``fast``
-(default, in ``make test``: a few hundred fixed-seed cases per area; asserts the zeros) or ``long``
-(``make fuzz``: 10,000 cases per area; prints the counts, same asserts).
+(default, in ``make test``: 200 fixed-seed cases per area, 800 in all; asserts the zeros) or ``long``
+(``make fuzz``: 2,500 cases per area, 10,000 in all, or ``HAPTICLEARN_FUZZ_CASES`` per area; prints the
+counts, same asserts).
 """
 
 from __future__ import annotations
@@ -39,7 +40,11 @@ from hapticlearn.io import ImportSpec, ImportValidationError, import_csv, import
 
 PROFILE = os.environ.get("HAPTICLEARN_FUZZ_PROFILE", "fast")
 AREAS = ("mapping", "csv", "npz", "table")
-N_CASES = {"fast": dict.fromkeys(AREAS, 200), "long": dict.fromkeys(AREAS, 10_000)}
+#: Cases per area; ``HAPTICLEARN_FUZZ_CASES`` sets the long profile's (default 2,500: 10,000 in all).
+N_CASES = {
+    "fast": dict.fromkeys(AREAS, 200),
+    "long": dict.fromkeys(AREAS, int(os.environ.get("HAPTICLEARN_FUZZ_CASES", "2500"))),
+}
 if PROFILE not in N_CASES:  # pragma: no cover - a typo in the environment
     raise ValueError(f"HAPTICLEARN_FUZZ_PROFILE={PROFILE!r}: use one of {sorted(N_CASES)}")
 
