@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+import zipfile
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any
@@ -11,14 +13,29 @@ from rich.table import Table
 
 from ._util import AsJson, Overwrite, console, fail, print_json
 
+#: The fields of a tune config, and the most Optuna trials one may ask for.
+_TUNE_KEYS = {"estimator", "params", "space", "data", "n_trials", "timeout", "storage", "study_name", "random_state"}
+MAX_TUNE_TRIALS = 10_000
+
 
 def _load_tune_data(spec: dict[str, Any]):
     """``data: {file: arrays.npz}`` (keys X, y, optional groups) or ``data: {preset: nico, size: tiny}``."""
     import numpy as np
 
+    if not isinstance(spec, dict):
+        raise ValueError(f"data must be a mapping, got {spec!r}")
     if "file" in spec:
-        with np.load(Path(spec["file"]), allow_pickle=False) as arrays:
-            return arrays["X"], arrays["y"], arrays["groups"] if "groups" in arrays else None
+        path = Path(str(spec["file"]))
+        try:
+            with np.load(path, allow_pickle=False) as arrays:
+                missing = [k for k in ("X", "y") if k not in arrays]
+                if missing:
+                    raise ValueError(f"data.file {path}: arrays {missing} are missing; it holds {sorted(arrays)}")
+                return arrays["X"], arrays["y"], arrays["groups"] if "groups" in arrays else None
+        except (OSError, EOFError, pickle.UnpicklingError, zipfile.BadZipFile) as err:
+            if isinstance(err, FileNotFoundError):
+                raise FileNotFoundError(f"data.file {path} not found") from None
+            raise ValueError(f"data.file {path}: not an .npz of arrays ({type(err).__name__})") from None
     if spec.get("preset") == "nico":
         from ..reproductions._neural_data import load_nico_arrays
 
@@ -34,15 +51,31 @@ def tune_from_config(config_path: Path) -> dict[str, Any]:
     ``space`` (``table1`` or a mapping name -> [kind, low, high]), ``data``, ``n_trials``, ``timeout``,
     ``storage`` (SQLite file, default beside the config), ``study_name``, ``random_state``.
     """
-    import yaml
-
+    from ..evaluation._runner import check_param_sizes
     from ..models.torch import ESTIMATORS, tune
+    from ..utils._yaml import load_yaml
 
-    config = yaml.safe_load(Path(config_path).read_text()) or {}
+    config = load_yaml(config_path) or {}
+    if not isinstance(config, dict):
+        raise ValueError(f"{config_path}: a tune config is a mapping, got {type(config).__name__}")
+    unknown = sorted(set(config) - _TUNE_KEYS)
+    if unknown:
+        raise ValueError(f"{config_path}: unknown field(s) {unknown}; known: {sorted(_TUNE_KEYS)}")
     name = config.get("estimator")
     if name not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {name!r}")
-    estimator = ESTIMATORS[name](**(config.get("params") or {}))
+    params = config.get("params") or {}
+    if not isinstance(params, dict):
+        raise ValueError(f"{config_path}: params must be a mapping, got {params!r}")
+    known = set(ESTIMATORS[name]().get_params(deep=False))
+    bad = sorted(k for k in params if k not in known and "__" not in k)  # module__x, optimizer__y: skorch routes them
+    if bad:
+        raise ValueError(f"{config_path}: unknown params {bad} of {name}; known: {sorted(known)}")
+    check_param_sizes(params, "params")
+    n_trials = config.get("n_trials", 20)
+    if isinstance(n_trials, bool) or not isinstance(n_trials, int) or not 1 <= n_trials <= MAX_TUNE_TRIALS:
+        raise ValueError(f"n_trials must be an integer from 1 to {MAX_TUNE_TRIALS:,}, got {n_trials!r}")
+    estimator = ESTIMATORS[name](**params)
     space = config.get("space", "table1")
     if isinstance(space, dict):
         space = {k: tuple(v) for k, v in space.items()}
@@ -54,7 +87,7 @@ def tune_from_config(config_path: Path) -> dict[str, Any]:
         y,
         groups=groups,
         space=space,
-        n_trials=int(config.get("n_trials", 20)),
+        n_trials=n_trials,
         timeout=config.get("timeout"),
         storage=storage,
         study_name=config.get("study_name"),

@@ -301,6 +301,9 @@ def _step(spec: Any, field: str, seed: int):
         for k, v in params.items()
     }
     factory = _import(spec["step"], f"{field}.step")
+    if not inspect.isclass(factory) or not hasattr(factory, "fit") or not hasattr(factory, "get_params"):
+        # checked before the call: a config names estimator classes, never functions to run (os.system, ...)
+        raise ValueError(f"{field}.step: {spec['step']} is not a scikit-learn estimator class; nothing was called")
     _check_params(factory, params, f"{field}.params", spec["step"])
     try:
         step = factory(**params)
@@ -349,7 +352,7 @@ def _check_params(factory: Any, params: dict[str, Any], field: str, name: str) -
     except (TypeError, ValueError):  # a builtin without a signature: its constructor will say
         signature = None
     if signature is not None and not any(p.kind is p.VAR_KEYWORD for p in signature.parameters.values()):
-        known = [name for name, p in signature.parameters.items() if p.kind is not p.VAR_POSITIONAL]
+        known = [key for key, p in signature.parameters.items() if p.kind is not p.VAR_POSITIONAL]
         unknown = sorted(set(params) - set(known))
         if unknown:
             raise ValueError(f"{field}: unknown parameter(s) {unknown} of {name}; known: {sorted(known)}")
