@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import QuantileTransformer, StandardScaler
@@ -233,8 +233,11 @@ def _slide_setup(task_name: str):
     return setup
 
 
-def _raw_pipelines(*, multilabel: bool = False, static: bool = False, cnn_epochs: int = 60):
+def _raw_pipelines(*, multilabel: bool = False, static: bool = False, cnn_epochs: int = 60, within: bool = False):
+    """The raw-signal methods; ``within``: a within-object task, whose CNN validates on held-out *trials* (an
+    object-disjoint validation split would hold out whole classes of an object-identity task)."""
     wrap = PerLabelClassifier if multilabel else (lambda est: est)
+    net = TrialValidated if within else (lambda est: est)
     pipes: dict[str, BenchmarkPipeline] = {}
     if static:
         pipes["gao2020_static_rf"] = BenchmarkPipeline(
@@ -254,12 +257,31 @@ def _raw_pipelines(*, multilabel: bool = False, static: bool = False, cnn_epochs
             "logistic_regression", random_state=seed, C=0.1, class_weight="balanced"))), "stats",
         description="channel statistics → logistic regression")
     pipes["tactile_cnn"] = BenchmarkPipeline(
-        lambda seed, fast: _tactile_cnn(seed, fast, max_epochs=cnn_epochs), "raw", family="neural",
+        lambda seed, fast: net(_tactile_cnn(seed, fast, max_epochs=cnn_epochs)), "raw", family="neural",
         description=f"tactile 1D CNN of paper 000 ({cnn_epochs} epochs max, early stopping on training objects)")
     if multilabel:  # rocket's ridge takes a 0/1 label matrix as it is
         pipes["minirocket"] = BenchmarkPipeline(lambda seed, fast: _rocket("minirocket", seed, fast), "raw",
                                                 description="MiniRocket → ridge (one output per adjective)")
     return pipes
+
+
+class TrialValidated(ClassifierMixin, BaseEstimator):
+    """Fit a torch estimator without ``groups``, so its early stopping validates on a stratified share of the
+    training *trials*: for within-object tasks, where every object is a class seen in training."""
+
+    def __init__(self, estimator):
+        self.estimator = estimator
+
+    def fit(self, X, y):
+        self.estimator_ = clone(self.estimator).fit(X, y)
+        self.classes_ = self.estimator_.classes_
+        return self
+
+    def predict(self, X):
+        return self.estimator_.predict(X)
+
+    def predict_proba(self, X):
+        return self.estimator_.predict_proba(X)
 
 
 class ChainEnsemble(ClassifierMixin, BaseEstimator):
@@ -309,7 +331,7 @@ _TASKS = [
         protocol="object-grouped 5-fold CV over all 60 objects, 2 repeats",
         description="the same adjectives, every object tested (label-correlation methods eligible)"),
     BenchmarkTask(
-        "pr2-hold/object", "pr2-hold/object", _hold_setup("pr2-hold/object"), _raw_pipelines(),
+        "pr2-hold/object", "pr2-hold/object", _hold_setup("pr2-hold/object"), _raw_pipelines(within=True),
         metric="accuracy", scoring=("f1_macro",),
         protocol="within object (1 test : 4 train holds per object, 5 repeats; object_overlap by design)",
         description="which of 6 PHAC-2 objects is held, raw BioTacs + gripper"),
@@ -320,7 +342,7 @@ _TASKS = [
         description="the 24 adjectives of a held-out object from its raw hold signals"),
     BenchmarkTask(
         "slide20/material", "slide20/material", _slide_setup("slide20/material"),
-        _raw_pipelines(static=True, cnn_epochs=60), metric="accuracy", scoring=("f1_macro",),
+        _raw_pipelines(static=True, cnn_epochs=60, within=True), metric="accuracy", scoring=("f1_macro",),
         protocol="within sample (1 test : 4 train slides per material, 3 repeats; object_overlap by design)",
         description="which of 20 materials (one physical sample each)"),
     BenchmarkTask(

@@ -14,6 +14,8 @@ descriptors of the photos (``corradi``); the touch discs downsampled to 24 x 24 
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -53,48 +55,112 @@ def _load(data_home, fast: bool):
     return trials, baseline
 
 
-def _features(key: str, seed: int, trials=None, baseline=None) -> dict[str, Any]:
-    """Every label-free input: Zernike + SIFT (paper 002), touch pixels, photo embeddings and colour histograms."""
-    from threadpoolctl import threadpool_limits
+def _zernike(key: str, trials=None, baseline=None) -> np.ndarray:
+    """Paper 002's Zernike moments (degree 15) of every touch disc, as corradi2017 computes them."""
+    from ..features import ZernikeMoments
+    from ..preprocessing import TouchDisc
+    from ..reproductions.corradi2017 import CROP
 
+    return ZernikeMoments(degree=15).fit_transform(TouchDisc(baseline=baseline, crop=CROP, image="tactile")
+                                                   .transform(trials))
+
+
+def _sift(key: str, seed: int, trials=None) -> dict[str, list]:
+    """SIFT descriptors of every photo and of its blotted copy (paper 002's vision input, as corradi2017)."""
+    from ..features import keypoint_descriptors
+    from ..preprocessing import Blot
+
+    photos = [trials.object_image(o, v) for o, v in _photo_keys(trials)]
+    return {"sift": [keypoint_descriptors(p) for p in photos],
+            "blotted": [keypoint_descriptors(p) for p in Blot(coverage=0.2, random_state=seed).transform(photos)]}
+
+
+def _modern(key: str, trials=None, baseline=None) -> dict[str, np.ndarray]:
+    """Touch discs at 24 x 24 pixels, EfficientNet-Lite0 embeddings and HSV colour histograms of the photos."""
     from ..features import ColourHistogram
     from ..models.torch import EfficientNetEmbedding
     from ..preprocessing import TouchDisc
-    from ..reproductions.corradi2017 import CROP, _features
+    from ..reproductions.corradi2017 import CROP
 
-    with threadpool_limits(1):
-        corradi = _features(trials, baseline, seed)
-    photos = [trials.object_image(o, v) for o, v in corradi["keys"]]
+    photos = [trials.object_image(o, v) for o, v in _photo_keys(trials)]
     discs = TouchDisc(baseline=baseline, crop=CROP, size=TOUCH_PIXELS, image="tactile").transform(trials)
-    return {
-        "corradi": corradi,
-        "pixels": np.asarray(discs, dtype=float).reshape(len(trials), -1),
-        "effnet": EfficientNetEmbedding(batch_size=16).fit_transform(photos),
-        "colour": ColourHistogram(n_bins=8, colour_space="hsv").fit_transform(photos),
-    }
+    return {"pixels": np.asarray(discs, dtype=float).reshape(len(trials), -1),
+            "effnet": EfficientNetEmbedding(batch_size=16).fit_transform(photos),
+            "colour": ColourHistogram(n_bins=8, colour_space="hsv").fit_transform(photos)}
+
+
+def _photo_keys(trials) -> list[tuple[str, str]]:
+    """``(object, view)`` of every photo, in corradi2017's order."""
+    return [(o, v) for o, views in trials.object_images.items() for v in views]
+
+
+class _LazyInputs(Mapping):
+    """Inputs computed on first use: a run with the modern pipelines only never computes SIFT."""
+
+    def __init__(self, makers: dict[str, Callable[[], Any]]):
+        self._makers, self._done = makers, {}
+
+    def __getitem__(self, key: str):
+        if key not in self._done:
+            self._done[key] = self._makers[key]()
+        return self._done[key]
+
+    def __iter__(self):
+        return iter(self._makers)
+
+    def __len__(self) -> int:
+        return len(self._makers)
 
 
 def _setup(task: str):
     def setup(data_home, fast: bool, seed: int, memory) -> BenchmarkSetup:
+        from threadpoolctl import threadpool_limits
+
         from .. import MultimodalArrays
         from ..reproductions.corradi2017 import make_data
 
         trials, baseline = _load(data_home, fast)
-        compute = memory.cache(_features, ignore=["trials", "baseline"]) if memory is not None else _features
-        feats = compute(f"vt60 fast={fast} n={len(trials)}", seed, trials=trials, baseline=baseline)
+        key = f"vt60 fast={fast} n={len(trials)}"
+
+        def cached(fn, *ignore):
+            return memory.cache(fn, ignore=list(ignore)) if memory is not None else fn
+
         cfg = _settings(fast)
         kw = {"n_train": cfg["n_train"], "n_repeats": cfg["n_repeats"], "seed": seed}
-        corradi = feats["corradi"]
-        data, blotted, protocol = make_data(trials, corradi, task, **kw)
-        inputs: dict[str, Any] = {"corradi": data.X, "corradi_blotted": blotted}
-        for name in ("effnet", "colour"):
-            modern = {"touch": feats["pixels"], "keys": corradi["keys"], "sift": list(feats[name]),
-                      "blotted": list(feats[name])}
-            other, _, _ = make_data(trials, modern, task, **kw)
+        keys = _photo_keys(trials)
+        empty = [None] * len(keys)
+        data, _, protocol = make_data(trials, {"touch": np.zeros((len(trials), 1)), "keys": keys, "sift": empty,
+                                               "blotted": empty}, task, **kw)
+
+        def cases(touch, vision, blotted=None):
+            feats = {"touch": touch, "keys": keys, "sift": list(vision), "blotted": list(vision if blotted is None
+                                                                                    else blotted)}
+            other, other_blotted, _ = make_data(trials, feats, task, **kw)
             if not np.array_equal(other.trial_ids, data.trial_ids):  # same seed, same cases: checked, not assumed
-                raise RuntimeError(f"VT60 {task}: the {name} cases differ from the corradi cases")
-            inputs[name] = other.X if name == "effnet" else MultimodalArrays(
-                {"vision": other.X["vision"], "touch": inputs["effnet"]["touch"]})
+                raise RuntimeError(f"VT60 {task}: the cases of an input differ from the task's")
+            return other.X, other_blotted
+
+        @functools.cache
+        def zernike():
+            with threadpool_limits(1):
+                return cached(_zernike, "trials", "baseline")(key, trials=trials, baseline=baseline)
+
+        @functools.cache
+        def modern():
+            return cached(_modern, "trials", "baseline")(key, trials=trials, baseline=baseline)
+
+        @functools.cache
+        def sift():
+            with threadpool_limits(1):
+                return cached(_sift, "trials")(key, seed, trials=trials)
+
+        inputs = _LazyInputs({
+            "corradi": lambda: cases(zernike(), sift()["sift"])[0],
+            "zernike": lambda: cases(zernike(), empty)[0],
+            "effnet": lambda: cases(modern()["pixels"], modern()["effnet"])[0],
+            "colour": lambda: MultimodalArrays({"vision": cases(modern()["pixels"], modern()["colour"])[0]["vision"],
+                                                "touch": inputs["effnet"]["touch"]}),
+        })
         return BenchmarkSetup(data, protocol, inputs, note=f"{len(data.groups)} rows: touches, photos, test cases")
 
     return setup
@@ -162,7 +228,7 @@ def _pipelines() -> dict[str, BenchmarkPipeline]:
     }
     for m in N_TOUCHES:
         pipes[f"corradi_touch/{m}"] = BenchmarkPipeline(
-            corradi("touch", m), "corradi", family="paper",
+            corradi("touch", m), "zernike", family="paper",
             description=f"paper 002: Zernike moments → PCA → Gaussian kernel density, {m} touch(es)")
         pipes[f"touch_pixel_pca_svm/{m}"] = BenchmarkPipeline(
             fused(PosteriorProductFusion, "", _touch, m), "effnet",
