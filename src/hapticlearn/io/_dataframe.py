@@ -52,7 +52,13 @@ def to_dataframe(
     if not isinstance(trials, TrialSet):
         raise TypeError(f"to_dataframe needs a TrialSet, got {type(trials).__name__}")
     eps, modalities = _as_list(eps), _as_list(modalities)
-    pieces: dict[str, list[np.ndarray]] = {c: [] for c in DATAFRAME_COLUMNS}
+    categories: dict[str, dict[str, int]] = {c: {} for c in _CATEGORICAL}
+    codes: dict[str, list[np.ndarray]] = {c: [] for c in _CATEGORICAL}
+    numbers: dict[str, list[np.ndarray]] = {"sfreq": [], "sample": [], "time": [], "value": []}
+
+    def code(column: str, value: str) -> int:
+        return categories[column].setdefault(value, len(categories[column]))
+
     for t in trials:
         for ep, mods in t.signals.items():
             if eps is not None and ep not in eps:
@@ -63,38 +69,34 @@ def to_dataframe(
                 data = sig.data
                 n_ch, n = data.shape
                 size = n_ch * n
-                samples = np.tile(np.arange(n), n_ch)
-                for col, value in (
-                    ("trial_id", t.trial_id),
-                    ("object_id", t.object_id),
-                    ("ep", ep),
-                    ("modality", mod),
-                    ("sensor", sig.sensor),
-                ):
-                    pieces[col].append(np.full(size, value, dtype=object))
-                pieces["channel"].append(np.repeat(np.asarray(sig.ch_names, dtype=object), n))
-                pieces["unit"].append(np.repeat(np.asarray(sig.units, dtype=object), n))
-                pieces["sfreq"].append(np.full(size, sig.sfreq))
-                pieces["sample"].append(samples)
-                pieces["time"].append(samples / sig.sfreq)
-                pieces["value"].append(data.reshape(-1))
+                for col, value in (("trial_id", t.trial_id), ("object_id", t.object_id), ("ep", ep),
+                                   ("modality", mod), ("sensor", sig.sensor)):
+                    codes[col].append(np.full(size, code(col, value), dtype=np.int32))
+                for col, values in (("channel", sig.ch_names), ("unit", sig.units)):
+                    codes[col].append(np.repeat(np.array([code(col, v) for v in values], dtype=np.int32), n))
+                samples = np.tile(np.arange(n, dtype=np.int64), n_ch)
+                numbers["sfreq"].append(np.full(size, sig.sfreq))
+                numbers["sample"].append(samples)
+                numbers["time"].append(samples / sig.sfreq)
+                numbers["value"].append(data.reshape(-1))
     columns: dict[str, object] = {}
     for col in DATAFRAME_COLUMNS:
         if col in _CATEGORICAL:
-            values = np.concatenate(pieces[col]) if pieces[col] else np.empty(0, dtype=object)
-            columns[col] = pd.Categorical(values, categories=list(dict.fromkeys(values)))
-        elif col == "sample":
-            columns[col] = np.concatenate(pieces[col]) if pieces[col] else np.empty(0, dtype=np.int64)
+            values = np.concatenate(codes[col]) if codes[col] else np.empty(0, dtype=np.int32)
+            columns[col] = pd.Categorical.from_codes(values, categories=list(categories[col]))
         else:
-            columns[col] = np.concatenate(pieces[col]) if pieces[col] else np.empty(0)
+            empty = np.empty(0, dtype=np.int64 if col == "sample" else float)
+            columns[col] = np.concatenate(numbers[col]) if numbers[col] else empty
     return pd.DataFrame(columns)
 
 
-def _one_value(group: pd.DataFrame, column: str, where: str) -> object:
-    values = pd.unique(group[column].astype(object))
-    if len(values) != 1:
-        raise ValueError(f"{where}: column {column!r} must have one value, got {list(values)[:5]}")
-    return values[0]
+def _codes(df: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(codes, values)`` of a column, codes numbered in order of first appearance."""
+    codes, uniques = pd.factorize(df[column], sort=False)
+    if (codes < 0).any():
+        first = int(np.argmax(codes < 0))
+        raise ValueError(f"from_dataframe: column {column!r} has missing values (first at row {first})")
+    return codes, np.asarray(uniques, dtype=object)
 
 
 def from_dataframe(
@@ -125,37 +127,70 @@ def from_dataframe(
             tid = str(row.pop("trial_id"))
             row.pop("object_id", None)
             meta_by_trial[tid] = {k: v for k, v in row.items() if not (np.isscalar(v) and pd.isna(v))}
-    trials = []
-    for tid, by_trial in df.groupby("trial_id", sort=False, observed=True):
-        tid = str(tid)
-        object_id = str(_one_value(by_trial, "object_id", f"trial {tid!r}"))
-        signals: dict[str, dict[str, Signal]] = {}
-        for (ep, mod), g in by_trial.groupby(["ep", "modality"], sort=False, observed=True):
-            where = f"trial {tid!r}, EP {ep!r}, modality {mod!r}"
-            channels, codes = pd.unique(g["channel"].astype(str)), pd.factorize(g["channel"].astype(str))[0]
-            counts = np.bincount(codes, minlength=len(channels))
-            if len(set(counts)) != 1:
-                bad = channels[int(np.argmin(counts))]
-                raise ValueError(f"{where}: channels have different numbers of samples {dict(zip(channels, counts))}"
-                                 f" (first short channel {bad!r})")
-            n = int(counts[0])
-            sample = g["sample"].to_numpy()
-            order = np.lexsort((sample, codes))
-            got = sample[order].reshape(len(channels), n)
-            if not (got == np.arange(n)).all():
-                ch, k = np.argwhere(got != np.arange(n))[0]
-                raise ValueError(
-                    f"{where}, channel {channels[ch]!r}: samples must be 0..{n - 1} once each, "
-                    f"got {got[ch, k]} at position {k}"
-                )
-            data = g["value"].to_numpy(dtype=float)[order].reshape(len(channels), n)
-            sfreq = float(_one_value(g, "sfreq", where))
-            sensor = str(_one_value(g, "sensor", where)) if "sensor" in g.columns else ""
-            if "unit" in g.columns:
-                units = [str(_one_value(u, "unit", f"{where}, channel {c!r}"))
-                         for c, u in g.groupby(g["channel"].astype(str), sort=False)]
-            else:
-                units = None
-            signals.setdefault(str(ep), {})[str(mod)] = Signal(data, sfreq, list(channels), units, sensor)
-        trials.append(Trial(signals, trial_id=tid, object_id=object_id, meta=meta_by_trial.get(tid)))
+    trial, trial_names = _codes(df, "trial_id")
+    obj, obj_names = _codes(df, "object_id")
+    ep, ep_names = _codes(df, "ep")
+    mod, mod_names = _codes(df, "modality")
+    chan, chan_names = _codes(df, "channel")
+    unit, unit_names = _codes(df, "unit") if "unit" in df.columns else (None, None)
+    sensor, sensor_names = _codes(df, "sensor") if "sensor" in df.columns else (None, None)
+    sample = df["sample"].to_numpy()
+    value = df["value"].to_numpy(dtype=float)
+    sfreq = df["sfreq"].to_numpy(dtype=float)
+    key = (trial.astype(np.int64) * len(ep_names) + ep) * len(mod_names) + mod
+    order = np.argsort(key, kind="stable")
+    keys, starts = np.unique(key[order], return_index=True)
+    stops = np.r_[starts[1:], len(order)]
+    first_row = order[starts]
+    signals: dict[int, dict[str, dict[str, Signal]]] = {}
+    object_of: dict[int, int] = {}
+    for g in np.argsort(first_row, kind="stable"):  # groups in order of first appearance
+        rows = order[starts[g] : stops[g]]
+        t, e, m = int(trial[rows[0]]), int(ep[rows[0]]), int(mod[rows[0]])
+        where = f"trial {trial_names[t]!r}, EP {ep_names[e]!r}, modality {mod_names[m]!r}"
+        o = np.unique(obj[rows])
+        if len(o) != 1 or object_of.setdefault(t, int(o[0])) != int(o[0]):
+            raise ValueError(f"trial {trial_names[t]!r}: column 'object_id' must have one value per trial")
+        ch_codes, ch_first = np.unique(chan[rows], return_index=True)
+        ch_codes = ch_codes[np.argsort(ch_first)]
+        rank = np.empty(int(chan_names.size), dtype=np.int64)
+        rank[ch_codes] = np.arange(len(ch_codes))
+        r = rank[chan[rows]]
+        channels = [str(chan_names[c]) for c in ch_codes]
+        counts = np.bincount(r, minlength=len(channels))
+        if len(set(counts.tolist())) != 1:
+            sizes = dict(zip(channels, counts.tolist()))
+            raise ValueError(f"{where}: channels have different numbers of samples {sizes}")
+        n = int(counts[0])
+        within = np.lexsort((sample[rows], r))
+        got = sample[rows][within].reshape(len(channels), n)
+        if not (got == np.arange(n)).all():
+            c, k = np.argwhere(got != np.arange(n))[0]
+            raise ValueError(f"{where}, channel {channels[c]!r}: samples must be 0..{n - 1} once each, "
+                             f"got {got[c, k]} at position {k}")
+        rates = np.unique(sfreq[rows])
+        if len(rates) != 1:
+            raise ValueError(f"{where}: column 'sfreq' must have one value, got {rates[:5].tolist()}")
+        name = ""
+        if sensor is not None:
+            found = np.unique(sensor[rows])
+            if len(found) != 1:
+                raise ValueError(f"{where}: column 'sensor' must have one value, got {sensor_names[found].tolist()}")
+            name = str(sensor_names[found[0]])
+        units = None
+        if unit is not None:
+            per_channel = unit[rows][within].reshape(len(channels), n)
+            if (per_channel != per_channel[:, :1]).any():
+                c = int(np.argwhere((per_channel != per_channel[:, :1]).any(axis=1))[0, 0])
+                raise ValueError(f"{where}, channel {channels[c]!r}: column 'unit' must have one value")
+            units = [str(unit_names[u]) for u in per_channel[:, 0]] if n else [""] * len(channels)
+        data = value[rows][within].reshape(len(channels), n)
+        signals.setdefault(t, {}).setdefault(str(ep_names[e]), {})[str(mod_names[m])] = Signal(
+            data, float(rates[0]), channels, units, name
+        )
+    trials = [
+        Trial(sig, trial_id=str(trial_names[t]), object_id=str(obj_names[object_of[t]]),
+              meta=meta_by_trial.get(str(trial_names[t])))
+        for t, sig in signals.items()
+    ]
     return TrialSet(trials, objects=objects, multilabels=multilabels, provenance=provenance)
