@@ -22,10 +22,15 @@ COMMAND_MODULES = (
     "_neural",
     "_simulate",
     "_segment",
+    "_plot",
     "_benchmark",
 )
 
-app = typer.Typer(name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=True, cls=GuardedGroup)
+# Plain (click) help and usage errors, not rich panels: typer's rich help imports rich.markdown and markdown-it,
+# about 40 % of the start-up of ``hapticlearn --help`` (benchmarks/bench_cli.py); usage errors stay one line.
+app = typer.Typer(
+    name="hapticlearn", help=HELP, no_args_is_help=True, add_completion=True, cls=GuardedGroup, rich_markup_mode=None
+)
 
 for _name in COMMAND_MODULES:
     importlib.import_module(f".{_name}", __package__).register(app)

@@ -46,8 +46,10 @@ class _StderrHandler(logging.StreamHandler):
 
 
 logger = logging.getLogger("hapticlearn")
-if not any(isinstance(h, _StderrHandler) for h in logger.handlers):
+# by name, not by class: a second copy of this module (pytest's importlib mode) must not add a second handler
+if not any(h.get_name() == "hapticlearn-stderr" for h in logger.handlers):
     _handler = _StderrHandler()
+    _handler.set_name("hapticlearn-stderr")
     _handler.setFormatter(logging.Formatter("%(message)s"))
     logger.addHandler(_handler)
     logger.setLevel(logging.WARNING)

@@ -20,6 +20,6 @@ def test_tasks_filters_by_data_kind_and_refuses_others():
     result = CliRunner().invoke(app, ["tasks", "--data", "simulated", "--json"])
     assert {r["data"] for r in json.loads(result.output)} == {"simulated"}
     bad = CliRunner().invoke(app, ["tasks", "--data", "fake"])
-    assert bad.exit_code != 0 and "--data must be" in bad.output
+    assert bad.exit_code == 2 and "'fake' is not one of 'real', 'simulated'" in bad.output
     table = CliRunner().invoke(app, ["tasks"])  # a rich table, wrapped to the terminal's width
     assert table.exit_code == 0 and "┃" in table.output
