@@ -123,7 +123,8 @@ class H5LazyArray:
     """An array in a hapticlearn HDF5 file, read when ``load()`` is called (picklable: path + name).
 
     ``stamp`` (from the file when it was opened) lets :meth:`load` refuse to read from a file that
-    has since been rewritten. ``role`` is ``"signal"`` (returned as float64) or ``"image"``. Every
+    has since been rewritten. ``dtype`` is the stored type; ``role`` is ``"signal"`` (returned as float64)
+    or ``"image"``. Every
     failure at access time (damaged chunk, checksum mismatch, wrong shape or dtype, NaN) is a
     :class:`FormatError` naming the file, the dataset and the trial.
     """
@@ -160,14 +161,12 @@ class H5LazyArray:
             ds = handle(self.path, self.stamp)[self.name]
             if not isinstance(ds, h5py.Dataset):
                 raise FormatError(f"{self.path}: {where}: is a {type(ds).__name__}, not a dataset")
+            if ds.shape != self.shape or ds.dtype != self.dtype:
+                raise FormatError(
+                    f"{self.path}: {where}: stored {ds.dtype} {ds.shape}, the tables say {self.dtype} {self.shape}"
+                )
             data = ds[()]
-        data = check_array(np.asarray(data), self.role, self.path, where)
-        if data.shape != self.shape or data.dtype != self.dtype:
-            raise FormatError(
-                f"{self.path}: {where}: stored {data.dtype} {data.shape}, "
-                f"the file's tables say {self.dtype} {self.shape}"
-            )
-        return data
+        return check_array(np.asarray(data), self.role, self.path, where)
 
     def __repr__(self) -> str:
         return f"<H5LazyArray {self.path}:{self.name} {self.shape}>"

@@ -61,8 +61,7 @@ def _array(ds: h5py.Dataset, role: str, preload: bool, path: str, where: str, st
         if dtype.kind not in "iuf":
             raise FormatError(f"{path}: {where}: dtype {dtype} is not a real number type")
         if not preload:
-            out_dtype = np.dtype(np.float64) if role == "signal" else dtype
-            return H5LazyArray(path, ds.name, shape, out_dtype, where, stamp, role)
+            return H5LazyArray(path, ds.name, shape, dtype, where, stamp, role)
         return check_array(ds[()], role, path, where)
 
 

@@ -234,14 +234,14 @@ class _Reader:
 
     def array(self, name: str, role: str, shape: tuple[int, ...], dtype: np.dtype, where: str) -> Any:
         full = f"arrays/{name}"
+        if not self.preload:  # not opened now (that would cost most of a read): checked when loaded
+            return H5LazyArray(self.path, f"/{full}", shape, dtype, where, self.stamp, role)
         ds = self.node(full, h5py.Dataset)
         label = f"{where} [{full}]"
         with guard(self.path, label):
             stored_shape, stored_dtype = ds.shape, ds.dtype
         if stored_shape != shape or stored_dtype != dtype:
             raise self.fail(label, f"stored {stored_dtype} {stored_shape}, the tables say {dtype} {shape}")
-        if not self.preload:
-            return H5LazyArray(self.path, f"/{full}", shape, dtype, where, self.stamp, role)
         with guard(self.path, label):
             data = ds[()]
         return check_array(data, role, self.path, label)
