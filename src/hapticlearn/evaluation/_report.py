@@ -32,11 +32,11 @@ def _label_f1_table(results: Results, pipelines: list[str]) -> pd.DataFrame:
         if per_label:  # every label on its own splits: pool each label's folds
             parts = []
             for label in labels:
-                yt, yp, _ = results._pooled(name, label)
+                yt, yp, _ = results.pooled_predictions(name, label)
                 parts.append(label_f1(yt.reshape(-1, 1), yp.reshape(-1, 1), [label]))
             table = pd.concat(parts)
         else:
-            yt, yp, _ = results._pooled(name, "")
+            yt, yp, _ = results.pooled_predictions(name, "")
             table = label_f1(yt, yp, labels)
         columns[f"f1:{name}"] = table["f1"]
         support, chance = table["support"], table["chance"]
@@ -75,7 +75,7 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
         fig, axes = pyplot().subplots(1, len(pipelines), figsize=((side + 1.0) * len(pipelines), side),
                                       layout="constrained", squeeze=False)
         for ax, name in zip(axes[0], pipelines, strict=True):
-            y_true, y_pred, _ = results._pooled(name, "")
+            y_true, y_pred, _ = results.pooled_predictions(name, "")
             plot_confusion(y_true, y_pred, labels=record["classes"], ax=ax,
                            title=f"{name}: pooled test folds ({len(y_true)} trials, {record['task']['data']} data)")
         files.append(save_figure(fig, out / f"{prefix}confusion.png").name)

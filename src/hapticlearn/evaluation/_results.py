@@ -111,6 +111,14 @@ class Results:
             out["ci_high"] = [b[1] for b in bounds]
         return out.sort_values(["pipeline", "metric", "label"], kind="stable").reset_index(drop=True)
 
+    def pooled_predictions(self, pipeline: str, label: str = "") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(y_true, y_pred, object_ids)`` of ``pipeline`` over every test fold (of ``label``'s own splits where
+        each label was evaluated on its own), e.g. for a confusion matrix of the pooled test folds."""
+        if not any(e["pipeline"] == pipeline and e["scope"] == label for e in self.folds):
+            pipes = sorted({e["pipeline"] for e in self.folds})
+            raise KeyError(f"no predictions of pipeline {pipeline!r} (label {label!r}); pipelines: {pipes}")
+        return self._pooled(pipeline, label)
+
     def _pooled(self, pipeline: str, scope: str):
         entries = [e for e in self.folds if e["pipeline"] == pipeline and e["scope"] == scope]
         yt = np.concatenate([np.asarray(e["y_true"]) for e in entries])
