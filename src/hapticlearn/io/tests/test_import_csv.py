@@ -356,3 +356,97 @@ def test_skipping_one_ep_file_skips_its_whole_trial(tmp_path):
     assert frame["trial_id"].tolist() == ["steel3", "steel3"]
     assert [Path(f).name for f in frame["file"]] == ["steel-hold-3.csv", "steel-squeeze-3.csv"]
     assert "skipped with trial 'steel3'" in frame["reason"].iloc[1]
+
+
+# -- strict numbers, timestamp messages, sensor profiles (issues 14 and 18) ---------------------------------
+@pytest.mark.parametrize(
+    "cell",
+    ["1_000", "\u0661\u0662", "\uff11\uff12", "\xa01.5", "1.5\xa0", "\u20071", "\U0001d7cf", "0x10", "1,5", "\t1"],
+)
+def test_numbers_are_ascii_only(tmp_path, cell):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    quoted = f'"{cell}"' if "," in cell else cell
+    (folder / "a.csv").write_text(f"pdc\n1.0\n{quoted}\n", encoding="utf-8")
+    with pytest.raises(ImportValidationError) as info:
+        import_csv(folder, modalities={"b": ["pdc"]}, sfreq=10, ep="tap", object="o")
+    assert (info.value.row, info.value.field) == (3, "pdc") and info.value.reason == f"not a number: {cell!r}"
+
+
+def test_accepted_number_forms_are_read_exactly(tmp_path):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    cells = [" 1.5 ", "7.", ".5", "-2e-3", "+3", "1E+2", "-0.0", "0.1"]
+    (folder / "a.csv").write_text("pdc\n" + "\n".join(cells) + "\n", encoding="utf-8")
+    trials, _ = import_csv(folder, modalities={"b": ["pdc"]}, sfreq=10, ep="tap", object="o")
+    got = trials[0].signal("tap", "b").data[0]
+    np.testing.assert_array_equal(got, [1.5, 7.0, 0.5, -0.002, 3.0, 100.0, -0.0, 0.1])
+    assert np.signbit(got[6])
+
+
+def test_timestamp_messages_are_plain_numbers(tmp_path):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    (folder / "a.csv").write_text("t,pdc\n1342570938.0,1\n1342570938.0,2\n", encoding="utf-8")
+    (folder / "b.csv").write_text("t,pdc\n0.04,1\n0.03,2\n", encoding="utf-8")
+    _, report = import_csv(folder, modalities={"b": ["pdc"]}, time="t", ep="tap", object="o", on_error="skip")
+    reasons = dict(zip(report.to_frame()["trial_id"], report.to_frame()["reason"]))
+    assert reasons == {
+        "a": "repeated timestamp: 1342570938.0 again (as in row 2); need one per sample",
+        "b": "non-monotonic timestamps: 0.03 follows 0.04",
+    }
+
+
+def _biotac_csv(path: Path, names: list[str], n: int = 5) -> np.ndarray:
+    data = np.arange(n * len(names), dtype=float).reshape(n, len(names))
+    pd.DataFrame(data, columns=names).to_csv(path, index=False)
+    return data
+
+
+def test_sensor_profile_fills_names_units_and_rate(tmp_path):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    names = ["tdc", "tac", "pdc", *(f"ele{i}" for i in range(1, 20))]  # the order of biotac-slide-20mat
+    data = _biotac_csv(folder / "a.csv", names)
+    trials, _ = import_csv(folder, modalities={"biotac0": {"columns": names, "sensor": "biotac"}}, ep="t", object="o")
+    sig = trials[0].signal("t", "biotac0")
+    assert sig.ch_names == ("TDC", "TAC", "PDC", *(f"E{i}" for i in range(1, 20)))
+    assert sig.units == ("counts",) * 22 and sig.sfreq == 100.0 and sig.sensor == "biotac"
+    np.testing.assert_array_equal(sig.data, data.T)
+    # named unlike the profile but exactly 22: the profile's order
+    _biotac_csv(folder / "a.csv", [f"c{i}" for i in range(22)])
+    trials, _ = import_csv(
+        folder,
+        modalities={"biotac0": {"columns": [f"c{i}" for i in range(22)], "sensor": "biotac"}},
+        ep="t",
+        object="o",
+    )
+    assert trials[0].signal("t", "biotac0").ch_names[:3] == ("PDC", "TDC", "TAC")
+
+
+@pytest.mark.parametrize(
+    ("body", "reason"),
+    [
+        ({"columns": ["pdc", "force"], "sensor": "biotac"}, "'force' is not a channel of sensor 'biotac'"),
+        ({"columns": ["a", "b"], "sensor": "biotac"}, "2 channels where sensor 'biotac' (22 channels: PDC, TDC"),
+        ({"columns": ["pdc"], "sensor": "biotac", "stream": "ac"}, "sensor 'biotac' has streams ['dc', 'pac']"),
+        ({"columns": ["pdc"], "sensor": "rgb_camera"}, "holds images"),
+    ],
+)
+def test_sensor_profile_mismatches_name_the_mapping_key(tmp_path, body, reason):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    _biotac_csv(folder / "a.csv", body["columns"])
+    with pytest.raises(ImportValidationError) as info:
+        import_csv(folder, modalities={"biotac0": body}, ep="t", object="o", sfreq=100)
+    assert info.value.field.startswith("modalities.biotac0") and reason in info.value.reason
+
+
+def test_unknown_sensor_fills_nothing_and_says_so(tmp_path, caplog):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    _biotac_csv(folder / "a.csv", ["pdc"])
+    trials, _ = import_csv(
+        folder, modalities={"b": {"columns": ["pdc"], "sensor": "biotak"}}, ep="t", object="o", sfreq=9
+    )
+    assert trials[0].signal("t", "b").ch_names == ("pdc",) and "'biotak' is not a registered sensor" in caplog.text

@@ -171,3 +171,18 @@ def test_skip_a_broken_bag(bags):
     frame = report.to_frame()
     assert frame["trial_id"].tolist() == ["glass_1", ""]
     assert "not a readable ROS bag" in frame["reason"][0] and frame["object_id"][1] == "glass"
+
+
+def test_topics_take_ch_names_and_sensor_profiles(bags):
+    topics = {
+        "/ft": {**TOPICS["/ft"], "ch_names": ["fx", "fz"]},
+        "/pac": {**TOPICS["/pac"], "ch_names": ["PAC", "pac_b", "pac_c"], "sensor": "biotac"},
+    }
+    trials, _ = import_rosbag(bags, **{**KW, "topics": topics})
+    assert trials[0].signal("hold", "ft").ch_names == ("fx", "fz")
+    pac = trials[0].signal("hold", "biotac0_pac")
+    assert pac.ch_names == ("PAC", "pac_b", "pac_c") and pac.units == ("counts", "", "") and pac.sensor == "biotac"
+    topics["/pac"] = {**TOPICS["/pac"], "sensor": "biotac"}  # 3 values per message, the PAC stream has 1
+    with pytest.raises(ImportValidationError, match=r"3 channels where sensor 'biotac' \(1 channels: PAC\)") as info:
+        import_rosbag(bags, **{**KW, "topics": topics})
+    assert info.value.field == "/pac"
