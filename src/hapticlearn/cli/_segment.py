@@ -44,6 +44,9 @@ def register(app: typer.Typer) -> None:
         ] = None,
         release: Annotated[float | None, typer.Option(help="Contact ends below reference + release.")] = None,
         reference: Annotated[str, typer.Option(help="'start' (median of the first seconds) or a level.")] = "start",
+        reference_duration: Annotated[
+            float, typer.Option(help="Seconds at the start used by --reference start and the learned threshold.")
+        ] = 0.2,
         modality: Annotated[str, typer.Option(help="Modality that decides the cuts.")] = "biotac0",
         channel: Annotated[str, typer.Option(help="Channel that decides the cuts.")] = "PDC",
         ep: Annotated[str | None, typer.Option(help="EP holding the recording (default: the only one).")] = None,
@@ -76,6 +79,7 @@ def register(app: typer.Typer) -> None:
             threshold=threshold,
             release=release,
             reference=_parse_reference(reference),
+            reference_duration=reference_duration,
             n_sigmas=n_sigmas,
             labels=_parse_labels(labels) if labels else None,
             baseline=baseline,
@@ -83,7 +87,7 @@ def register(app: typer.Typer) -> None:
         )
         try:
             recordings = read_trialset(src).load()
-            seg.fit(recordings)
+            seg.fit(recordings)  # parameter errors (InvalidParameterError is a ValueError) are one line too
             table = seg.segments(recordings)
             episodes = seg.transform(recordings)
         except (ValueError, KeyError, TypeError) as err:
