@@ -40,7 +40,7 @@ def leaderboard(bench) -> pd.DataFrame:
     for task_name, by_pipe in bench.results.items():
         task = get_benchmark_task(task_name)
         metric = task.metric
-        summaries = {n: r.summary() for n, r in by_pipe.items()}
+        summaries = bench.summaries.get(task_name) or {n: r.summary() for n, r in by_pipe.items()}
         base = summaries["baselines"].query("metric == @metric and label == ''").set_index("pipeline")["mean"]
         per_label = {m["scope"] for m in by_pipe["baselines"].manifest} != {""}
         by_object = {}

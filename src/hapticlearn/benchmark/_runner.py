@@ -53,6 +53,7 @@ class BenchmarkResults:
     results: dict[str, dict[str, Results]] = field(default_factory=dict)
     timings: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)
     record: dict[str, Any] = field(default_factory=dict)
+    summaries: dict[str, dict[str, pd.DataFrame]] = field(default_factory=dict)
 
     def leaderboard(self) -> pd.DataFrame:
         """One row per task and pipeline; see :func:`hapticlearn.benchmark.leaderboard`."""
@@ -153,7 +154,7 @@ def run_benchmark(
 
     memory = Memory(out / "cache", verbose=0)
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    frames, all_results, timings, skipped = [], {}, {}, {}
+    frames, all_results, timings, skipped, summaries = [], {}, {}, {}, {}
     for task in selected:
         reason = _data_missing(task, data_home)
         if reason is not None:
@@ -197,8 +198,8 @@ def run_benchmark(
             f["family"] = f["pipeline"].map(families)
             f["cpu_s"], f["wall_s"] = timings[task.name][name]["cpu_s"], timings[task.name][name]["wall_s"]
             frames.append(f)
-        summary = pd.concat([r.summary() for r in task_results.values()], ignore_index=True)
-        _write_csv(summary, folder / "summary.csv")
+        summaries[task.name] = {n: r.summary() for n, r in task_results.items()}  # CIs: computed once
+        _write_csv(pd.concat(summaries[task.name].values(), ignore_index=True), folder / "summary.csv")
         all_results[task.name] = task_results
     frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(EXTRA_COLUMNS))
     record = run_record({"tasks": names, "pipelines": sorted(wanted) if wanted else None, "fast": fast,
@@ -206,7 +207,7 @@ def run_benchmark(
     record.update(skipped=skipped, timings=timings,
                   total={"cpu_s": time.process_time() - cpu0, "wall_s": time.perf_counter() - wall0},
                   note="cpu_s is time.process_time of this process (all its threads); wall_s is elapsed time")
-    bench = BenchmarkResults(frame, all_results, timings, record)
+    bench = BenchmarkResults(frame, all_results, timings, record, summaries)
     _write_csv(frame, out / "results.csv")
     write_json(out / "benchmark.json", record, overwrite=True)
     from ._leaderboard import write_leaderboard

@@ -128,7 +128,7 @@ def _setup(task: str):
         cfg = _settings(fast)
         kw = {"n_train": cfg["n_train"], "n_repeats": cfg["n_repeats"], "seed": seed}
         keys = _photo_keys(trials)
-        empty = [None] * len(keys)
+        empty = [np.zeros(1)] * len(keys)  # placeholders: the protocol reads which rows hold a photo
         data, _, protocol = make_data(trials, {"touch": np.zeros((len(trials), 1)), "keys": keys, "sift": empty,
                                                "blotted": empty}, task, **kw)
 
