@@ -55,8 +55,9 @@ class ImportSpec:
     ----------
     modalities : dict, optional
         CSV and table: ``{modality: [columns]}`` or ``{modality: {columns, ch_names, units, sensor,
-        sfreq, time}}``. NPZ: ``{modality: key}`` or ``{modality: {key, ch_names, units, sensor,
-        sfreq, time, samples_first}}``, ``key`` the array name (default: the modality name).
+        stream, sfreq, time}}``. NPZ: ``{modality: key}`` or ``{modality: {key, ch_names, units,
+        sensor, stream, sfreq, time, samples_first}}``, ``key`` the array name (default: the modality
+        name). A registered ``sensor`` fills the channel names, units and rate left out.
     sfreq : float, optional
         Sampling rate in Hz of every modality without its own ``sfreq``.
     time : str, optional
@@ -72,7 +73,7 @@ class ImportSpec:
         CSV: a column whose contiguous runs of one value are the EPs. NPZ and table: the column
         naming each row's EP, ``"ep"`` unless ``ep`` is given.
     object : str, optional
-        The object of every file (CSV, bag).
+        The object of every file (CSV, bag) or row (table).
     object_column : str, optional
         CSV: a column holding the object (one value per file). NPZ and table: the column naming
         each row's object, default ``"object"``.
