@@ -50,7 +50,9 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
     ``scores.png`` (the headline metric per pipeline with its CI, chance and majority lines; the CI over test
     objects where ``summary`` has one; ``scores_<metric>.png`` for the other metrics), ``confusion.png`` for a
     single-label or graded task (a panel per pipeline: pooled test folds, normalised per true class, counts in the
-    cells), ``per_label_f1.png`` for multilabel tasks. Without matplotlib: a warning and no figures.
+    cells), ``per_label_f1.png`` for multilabel tasks, and ``touches.png`` (the headline metric against touches at
+    test) where pipelines are named ``<name>/<touches>`` for two or more touch counts. Without matplotlib: a
+    warning and no figures.
     """
     try:
         from ..plotting import plot_confusion, plot_label_f1, plot_scores, save_figure
@@ -79,11 +81,46 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
             plot_confusion(y_true, y_pred, labels=record["classes"], ax=ax,
                            title=f"{name}: pooled test folds ({len(y_true)} trials, {record['task']['data']} data)")
         files.append(save_figure(fig, out / f"{prefix}confusion.png").name)
+    touches = _touch_curves(table, frame["metric"].iloc[0], pipelines)
+    if touches is not None:
+        files.append(save_figure(touches, out / f"{prefix}touches.png").name)
     if record["kind"] == "multilabel" and pipelines:
         fig = plot_label_f1(_label_f1_table(results, pipelines),
                             title=f"{record['task']['name']}: F1 per label, pooled test folds")
         files.append(save_figure(fig, out / f"{prefix}per_label_f1.png").name)
     return files
+
+
+_TOUCHES = re.compile(r"^(.*)/(\d+)$")
+
+
+def _touch_curves(table: pd.DataFrame, metric: str, pipelines: list[str]):
+    """Accuracy against touches at test for pipelines named ``<name>/<touches>`` (two or more counts), or None."""
+    from ..plotting import plot_accuracy_vs_touches, score_table
+
+    groups: dict[str, dict[int, str]] = {}
+    for name in pipelines:
+        match = _TOUCHES.match(name)
+        if match:
+            groups.setdefault(match[1], {})[int(match[2])] = name
+    groups = {k: v for k, v in groups.items() if len(v) >= 2}
+    if not groups:
+        return None
+    scores = score_table(table, metric=metric).set_index("pipeline")
+    counts = sorted({n for g in groups.values() for n in g})
+    means, low, high = {}, {}, {}
+    for prefix, by_count in groups.items():
+        if sorted(by_count) != counts:
+            continue  # a curve needs every touch count
+        names = [by_count[n] for n in counts]
+        means[prefix] = scores.loc[names, "mean"].tolist()
+        low[prefix], high[prefix] = scores.loc[names, "ci_low"].tolist(), scores.loc[names, "ci_high"].tolist()
+    if not means:
+        return None
+    base = {b: float(scores.loc[b, "mean"]) if b in scores.index else None for b in BASELINES}
+    return plot_accuracy_vs_touches(counts, means, low=low, high=high, chance=base["chance"],
+                                    majority=base["majority"], ylabel=metric,
+                                    title=f"{metric} against touches at test ({scores['ci'].iloc[0]} shaded)")
 
 
 def _fold_table(results: Results) -> pd.DataFrame:

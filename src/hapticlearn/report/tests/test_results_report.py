@@ -84,3 +84,15 @@ def test_reproduction_report_per_folder_and_combined(tmp_path):
     assert "0.300" in head  # the published figure beside our number
     assert (tmp_path / "a" / "report.html").is_file() and (tmp_path / "b" / "scores.png").is_file()
     assert write_reproduction_report(tmp_path / "empty", name="x", paper="y") is None
+
+
+def test_pipelines_named_by_touches_get_an_accuracy_vs_touches_figure(tmp_path):
+    from hapticlearn.evaluation._report import results_figures
+
+    results = Evaluation("demo/material", ObjectStratifiedGroupKFold(2, random_state=0)).run(
+        {"prior/1": DummyClassifier(strategy="prior"), "prior/3": DummyClassifier(strategy="most_frequent")})
+    files = results_figures(results, tmp_path)
+    assert "touches.png" in files and (tmp_path / "touches.png").read_bytes()[:4] == b"\x89PNG"
+    assert "touches.png" not in results_figures(
+        Evaluation("demo/material", ObjectStratifiedGroupKFold(2, random_state=0)).run(
+            {"prior/1": DummyClassifier(strategy="prior")}), tmp_path / "one")
