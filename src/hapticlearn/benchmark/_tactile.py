@@ -66,7 +66,7 @@ def _soft_vote(seed: int, fast: bool):
 
 
 def _rocket(kind: str, seed: int, fast: bool):
-    return make_classifier(kind, random_state=seed, n_kernels=1000 if fast else 10000)
+    return make_classifier(kind, random_state=seed, n_kernels=1000 if fast else 4000)
 
 
 def _tactile_cnn(seed: int, fast: bool, *, max_epochs: int = 60):
@@ -247,7 +247,7 @@ def _raw_pipelines(*, multilabel: bool = False, static: bool = False, cnn_epochs
                                                 description="PHAC-1 static features → HistGradientBoosting")
     pipes["minirocket"] = BenchmarkPipeline(
         lambda seed, fast: _rocket("minirocket", seed, fast), "raw", family="paper" if static else "classical",
-        description="MiniRocket (10 000 kernels) → ridge" + (" (gao2020 used 4 000)" if static else ""))
+        description="MiniRocket (4 000 kernels, as gao2020) → ridge")
     pipes["multirocket"] = BenchmarkPipeline(lambda seed, fast: _rocket("multirocket", seed, fast), "raw",
                                              slow=True, description="MultiRocket → ridge")
     pipes["stats_hgb"] = BenchmarkPipeline(lambda seed, fast: wrap(_hgb(seed, fast)), "stats",
