@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "_segment",
     "_plot",
     "_benchmark",
+    "_explore",
 )
 
 # Plain (click) help and usage errors, not rich panels: typer's rich help imports rich.markdown and markdown-it,

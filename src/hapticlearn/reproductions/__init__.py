@@ -11,7 +11,8 @@ from ._registry import REPRODUCTIONS, Reproduction, get_reproduction, register
 __all__ = ["REPRODUCTIONS", "Reproduction", "get_reproduction", "register"]
 
 # Importing a reproduction module registers it; add new ones here.
-_MODULES: tuple[str, ...] = ("chu2013", "gao2020", "corradi2017", "kerzel2019", "haptic_images", "mmm")
+_MODULES: tuple[str, ...] = ("chu2013", "gao2020", "corradi2017", "kerzel2019", "haptic_images", "mmm",
+                            "exploration")
 
 
 def _load_all() -> None:
