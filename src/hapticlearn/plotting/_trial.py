@@ -198,6 +198,7 @@ def plot_trial(
                      "them with trial.image()", ha="right", fontsize=7, color="tab:red")
     if title is None:
         title = f"trial {trial.trial_id} · object {trial.object_id}"
-    fig.suptitle(title + ("" if baseline is None else f"   (shaded: baseline {baseline[0]:g}–{baseline[1]:g} s)"),
+    shaded = baseline is not None and bool(rows)
+    fig.suptitle(title + (f"   (shaded: baseline {baseline[0]:g}–{baseline[1]:g} s)" if shaded else ""),
                  fontsize=10, y=1 - 0.1 / height, va="top")
     return fig

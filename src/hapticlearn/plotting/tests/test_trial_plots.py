@@ -140,3 +140,22 @@ def test_cli_plot_and_view(tmp_path):
     result = runner.invoke(app, ["view", str(fname), "--out", str(page), "--max-points", "50"])
     assert result.exit_code == 0, result.output
     assert "2 of 2 trials" in result.output and page.stat().st_size > 1_000_000  # plotly.js embedded
+
+
+@pytest.mark.realdata
+def test_real_recordings_pr2_hold_and_vt60_tactile_image(shared_datasets):
+    from hapticlearn.datasets import load_pr2_biotac_hold, load_vt60
+
+    pr2 = load_pr2_biotac_hold(shared_datasets)
+    fig = pr2.plot(0)
+    titles = [ax.get_title() for ax in fig.axes]
+    # PROVENANCE: the Static Hold of each trial, 1000 frames at 100 Hz of two BioTacs (22 x 1000 PAC sub-samples
+    # per frame: 2200 Hz) and the gripper's effort, position and velocity
+    assert titles.count("biotac0_pac · 2200 Hz · 1 ch") == 1 and "gripper · 100 Hz · 3 ch" in titles
+    assert [t.get_text() for t in fig.texts if t.get_text().startswith("EP ")] == ["EP hold  (10.00 s)"]
+    pac = next(ax for ax in fig.axes if ax.get_title().startswith("biotac0_pac"))
+    assert len(pac.collections) == 1  # 22000 samples drawn as one min-max band
+    vt60 = load_vt60(shared_datasets)
+    fig = vt60.plot("stapler_01_touch001")
+    assert [ax.get_title() for ax in fig.axes] == ["image tactile (640×480)"]
+    assert "baseline" not in fig.get_suptitle()  # no signals, nothing shaded
