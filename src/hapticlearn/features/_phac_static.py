@@ -13,7 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
 from ..preprocessing._tags import haptic_tags
-from ..utils._logging import logger
+from ..utils._logging import logger, progress
 from . import _phac_math as pm
 
 __all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features"]
@@ -389,7 +389,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
             raise TypeError(f"PHACStaticFeatures needs a TrialSet, got {type(X).__name__}")
         self._check_modalities(X)
         out = np.empty((len(X), self.feature_names_out_.size))
-        for i, trial in enumerate(X):
+        for i, trial in enumerate(progress(X, desc="PHAC static features", total=len(X))):
             row = []
             for ep in self.eps_:
                 fingers, sfreq = [], None

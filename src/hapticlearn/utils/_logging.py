@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from rich.console import Console
     from rich.progress import Progress
 
-__all__ = ["logger", "progress", "set_log_level", "status"]
+__all__ = ["logger", "progress", "progress_bar", "set_log_level", "status"]
 
 T = TypeVar("T")
 
@@ -148,6 +148,19 @@ def progress(iterable: Iterable[T], *, desc: str, total: int | None = None, verb
         for item in iterable:
             yield item
             advance()
+
+
+@contextmanager
+def progress_bar(desc: str, *, total: int | None, verbose: bool | None = None) -> Iterator[Any]:
+    """A bar advanced by hand: ``with progress_bar("training", total=50) as advance: ... advance()``.
+
+    For loops that are not a Python ``for`` (a library's epoch callback); same rules as :func:`progress`.
+    """
+    if not _show(verbose):
+        yield lambda: None
+        return
+    with _task(desc, total) as advance:
+        yield advance
 
 
 @contextmanager

@@ -47,6 +47,7 @@ from skorch.callbacks import Checkpoint, EarlyStopping, LRScheduler
 from torch import nn
 
 from ...model_selection import object_train_test_split
+from ...utils._logging import progress_bar
 
 __all__ = [
     "HeadSpec",
@@ -282,6 +283,23 @@ class TorchClassifier(ClassifierMixin, NeuralNet):
             raise ValueError(f"lr_policy must be None or 'inv', got {self.lr_policy!r}")
         self.device = resolve_device(self.device)
         return super().initialize()
+
+    def fit_loop(self, X, y=None, epochs=None, **fit_params):
+        """skorch's training loop, with a bar over the epochs on a terminal (none while ``verbose`` prints a table)."""
+        total = self.max_epochs if epochs is None else epochs
+        name = getattr(self.module, "__name__", type(self.module).__name__)
+        with progress_bar(f"training {name}", total=total, verbose=False if self.verbose else None) as advance:
+            self._advance_epoch = advance
+            try:
+                return super().fit_loop(X, y, epochs=epochs, **fit_params)
+            finally:
+                self._advance_epoch = None
+
+    def on_epoch_end(self, net, **kwargs):
+        super().on_epoch_end(net, **kwargs)
+        advance = getattr(self, "_advance_epoch", None)
+        if advance is not None:
+            advance()
 
     def get_default_callbacks(self):
         callbacks = list(super().get_default_callbacks())
