@@ -98,7 +98,7 @@ CASES = [
     ("yaml-custom-tag", _yaml("a: !foo 1\n"), r"tag '!foo' is not allowed"),
     ("yaml-unclosed", _yaml("task: [demo\npipelines: {}\n"), r"c.yaml:2:\d+: not valid YAML"),
     ("yaml-tab", _yaml("task:\n\t- demo\n"), r"c.yaml:2:1: not valid YAML.*'\\t'"),
-    ("yaml-control-char", _yaml("task: \x01\n"), r"not valid YAML: unacceptable character"),
+    ("yaml-control-char", _yaml("task: \x01\n"), r"not valid YAML: character .\\x01. at position 6 is not allowed"),
     ("yaml-billion-laughs", _yaml(LOL), r"aliases expand to more than 100000 values"),
     ("yaml-many-aliases", _yaml("a: &a 1\nb: [" + ", ".join(["*a"] * 150) + "]\n"), r"more than 100 aliases"),
     ("yaml-recursive-alias", _yaml("a: &a [*a]\n"), r"an alias refers to a node that contains it"),

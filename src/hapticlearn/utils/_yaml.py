@@ -107,6 +107,8 @@ def _refuse_tag(loader: _BudgetLoader, node: Any) -> Any:
 
 
 _BudgetLoader.add_constructor(None, _refuse_tag)
+for _tag in ("binary", "set", "omap", "pairs"):  # safe, but no config field is bytes, a set or pairs
+    _BudgetLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _refuse_tag)
 
 
 def load_yaml(source: str | os.PathLike, *, text: str | None = None) -> Any:
@@ -139,7 +141,10 @@ def load_yaml(source: str | os.PathLike, *, text: str | None = None) -> Any:
     except yaml.MarkedYAMLError as err:
         problem = " ".join(f"{err.context or ''} {err.problem or ''}".split()) or type(err).__name__
         raise ConfigError(f"{_where(name, err.problem_mark or err.context_mark)}: not valid YAML: {problem}") from None
-    except yaml.YAMLError as err:  # reader errors: control characters and the like
+    except yaml.reader.ReaderError as err:  # control characters and the like
+        raise ConfigError(f"{name}: not valid YAML: character {chr(err.character)!r} at position {err.position} is "
+                          "not allowed") from None
+    except yaml.YAMLError as err:
         raise ConfigError(f"{name}: not valid YAML: {' '.join(str(err).split())}") from None
     except RecursionError:
         raise ConfigError(f"{name}: nested too deeply to read") from None
