@@ -27,7 +27,7 @@ from hapticlearn.cli._util import headline_table, print_results, results_rows
 from hapticlearn.evaluation import Evaluation, Task, TaskData
 from hapticlearn.model_selection import LeaveOneObjectOut
 from hapticlearn.utils import _logging
-from hapticlearn.utils._logging import logger, progress, set_log_level, status
+from hapticlearn.utils._logging import logger, progress, progress_bar, set_log_level, status
 
 pty = pytest.importorskip("pty", reason="pseudo-terminals are POSIX only")
 runner = CliRunner()
@@ -112,6 +112,14 @@ def test_bars_nest_on_one_display(monkeypatch):
     assert _logging._live is None  # the display is gone once the outer loop ends
     text = screen.getvalue()
     assert "outer folds" in text and "2/2 100%" in text
+    with progress_bar("training epochs", total=3) as advance:  # a loop driven by a library's callbacks
+        for _ in range(3):
+            advance()
+    assert "training epochs" in screen.getvalue() and "3/3 100%" in screen.getvalue()
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    with progress_bar("hidden", total=2) as advance:
+        advance()
+    assert "hidden" not in screen.getvalue()
 
 
 def test_logger_propagates_to_the_root_and_prints_once(monkeypatch):
