@@ -91,7 +91,7 @@ def to_markdown(board: pd.DataFrame) -> str:
         head = "| pipeline | family | score | 95 % CI | " + ("F1 by object [CI] | " if by_obj else "")
         head += "flags | folds | CPU s | wall s |"
         parts.append(head)
-        parts.append("|" + "---|" * head.count(" | ") + "")
+        parts.append("|" + "---|" * (head.count(" | ") + 1))
         for r in rows.itertuples():
             flags = ", ".join(f for f, on in (("leaky", r.leaky), ("object_overlap", r.object_overlap)) if on)
             cells = [f"`{r.pipeline}`", r.family, _fmt(r.score), f"[{_fmt(r.ci_low)}, {_fmt(r.ci_high)}]"]

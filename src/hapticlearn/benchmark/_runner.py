@@ -167,6 +167,11 @@ def run_benchmark(
             skipped[task.name] = "no selected pipeline"
             continue
         folder = out / "tasks" / slug(task.name)
+        if only_finished:
+            pipes = {n: p for n, p in pipes.items() if (folder / slug(n) / "results.json").exists()}
+            if not pipes:
+                skipped[task.name] = "no finished pipeline under out"
+                continue
         t_cpu, t_wall = time.process_time(), time.perf_counter()
         setup = task.setup(data_home, fast, seed, memory)
         timings[task.name] = {"inputs": {"cpu_s": time.process_time() - t_cpu, "wall_s": time.perf_counter() - t_wall}}
@@ -182,8 +187,6 @@ def run_benchmark(
         res, timing = _run_one(evaluation("baselines"), folder / "baselines", base, {}, (), overwrite)
         task_results["baselines"], timings[task.name]["baselines"] = res, timing
         for name, spec in pipes.items():
-            if only_finished and not (folder / slug(name) / "results.json").exists():
-                continue
             X = {name: setup.inputs[spec.input]} if spec.input is not None else {}
             estimator = on_device(spec.make(seed, fast), device)
             res, timing = _run_one(evaluation(slug(name)), folder / slug(name), {name: estimator}, X,
