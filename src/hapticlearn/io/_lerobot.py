@@ -19,14 +19,19 @@ import json
 import os
 import tempfile
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._trial import Trial
 from .._trialset import TrialSet
+from ..utils import progress
 from ..utils._records import publish_atomically
-from ._import_errors import ImportReport, ImportValidationError
+from ._import_assemble import finish
+from ._import_errors import Collector, ImportReport, ImportValidationError
+from ._import_labels import labels_of
 from ._import_spec import ImportSpec
 from ._import_table import read_table
 
@@ -170,8 +175,8 @@ def _description(path: Path) -> tuple[list[str], dict[str, Any]]:
     return list(schema.names), meta
 
 
-def _info_features(path: Path) -> dict[str, Any]:
-    """Channel names and rate from a LeRobot dataset's ``meta/info.json`` (looked for up to 3 folders above)."""
+def _info_features(path: Path) -> tuple[dict[str, Any], float | None]:
+    """Channel names per column and the rate from a LeRobot dataset's ``meta/info.json`` (up to 3 folders above)."""
     for folder in list(path.parents)[:3]:
         info_path = folder / "meta" / "info.json"
         if not info_path.is_file():
@@ -192,12 +197,71 @@ def _info_features(path: Path) -> dict[str, Any]:
             names = desc.get("names")
             if isinstance(names, dict) and len(names) == 1:  # LeRobot's {"motors": [...]}
                 names = next(iter(names.values()))
-            entry: dict[str, Any] = {"fps": fps}
             if isinstance(names, list) and all(isinstance(n, str) for n in names):
-                entry["names"] = names
-            out[column] = entry
-        return out
-    return {}
+                out[column] = {"names": names}
+        return out, fps
+    return {}, None
+
+
+def _file_spec(path: Path, user: ImportSpec) -> tuple[ImportSpec, dict[str, list[str]] | None, dict[str, Any]]:
+    """The :func:`import_table` spec for one LeRobot-style file, the modalities of each EP, its description."""
+    names, meta = _description(path)
+    features, fps = meta.get("features"), None
+    if not features:
+        features, fps = _info_features(path)
+    modalities: dict[str, Any] = {}
+    for column in names:
+        if not column.startswith(OBSERVATION):
+            continue
+        body: dict[str, Any] = {"columns": [column]}
+        desc = features.get(column, {})
+        if isinstance(desc, Mapping):
+            for key, target in (("names", "ch_names"), ("units", "units"), ("sensor", "sensor"), ("fps", "sfreq")):
+                if desc.get(key):
+                    body[target] = desc[key]
+        if fps is not None:
+            body.setdefault("sfreq", fps)
+        modalities[column[len(OBSERVATION) :].replace(".", "_")] = body
+    given = set(user._changed())
+    trial_column = user.trial_column if "trial_column" in given else ("trial" if "trial" in names else "episode_index")
+    ignore = {c for c in (*BOOKKEEPING, "episode_index") if c in names}
+    defaults: dict[str, Any] = {
+        "modalities": modalities or None,
+        "trial_column": trial_column,
+        "time": "timestamp" if "timestamp" in names else None,
+    }
+    if user.ep is None and user.ep_column is None:
+        if "ep" in names:
+            defaults["ep_column"] = "ep"
+        else:
+            defaults["ep"] = "episode"
+    elif "ep" in names and user.ep_column != "ep":
+        ignore.add("ep")  # the EP the user gives replaces the table's
+    if "modality" in names:
+        defaults["modality_column"] = "modality"
+    if "object" not in names and user.object is None and user.object_column is None:
+        raise ImportValidationError(
+            path, None, "object", "the table has no 'object' column: give object (the object of every episode)"
+        )
+    if "object" in names and user.object is not None:
+        ignore.add("object")
+    merged = {**{k: v for k, v in defaults.items() if k not in given and v is not None}, **user.to_mapping()}
+    merged["ignore"] = sorted((ignore | set(user.ignore)) - {trial_column})
+    eps = meta.get("eps")
+    ep_modalities = None
+    if isinstance(eps, Mapping) and "modality" in names and "modality_column" not in given:
+        ep_modalities = {str(ep): [str(m).replace(".", "_") for m in mods] for ep, mods in eps.items()}
+    return ImportSpec(**merged, origin=user.origin), ep_modalities, meta
+
+
+def _restore_meta(trials: TrialSet, meta: Mapping[str, Any]) -> None:
+    """Trial metadata as :func:`export_lerobot` kept it in the file's description."""
+    kept = meta.get("trials", {})
+    if isinstance(kept, Mapping):
+        for t in trials:
+            if isinstance(kept.get(t.trial_id), Mapping):
+                t.meta.clear()
+                t.meta.update(kept[t.trial_id])
 
 
 def import_lerobot(
@@ -208,6 +272,10 @@ def import_lerobot(
     **overrides: Any,
 ) -> tuple[TrialSet, ImportReport]:
     """Import a LeRobot-style Parquet table (from :func:`export_lerobot`, or a LeRobot episode file).
+
+    ``path`` is one file, or a folder whose ``*.parquet`` files (at any depth, as in a LeRobot
+    dataset's ``data/chunk-*/episode_*.parquet``) are imported in name order and merged; with
+    ``on_error="skip"`` a file that cannot be read is a report entry like any other problem.
 
     Every ``observation.<name>`` column becomes modality ``<name>`` (dots read as ``_``); the
     episode is the trial (``episode_index``, or ``trial`` when present), ``timestamp`` the time
@@ -226,67 +294,43 @@ def import_lerobot(
     report : ImportReport
     """
     path = Path(path)
-    if not path.is_file():
-        raise ImportValidationError(path, None, "", "no such file")
     user = spec if isinstance(spec, ImportSpec) else ImportSpec.from_mapping(spec)
     user = user.override(**overrides)
-    names, meta = _description(path)
-    features = meta.get("features") or _info_features(path)
-    modalities: dict[str, Any] = {}
-    for column in names:
-        if not column.startswith(OBSERVATION):
-            continue
-        body: dict[str, Any] = {"columns": [column]}
-        desc = features.get(column, {})
-        if isinstance(desc, Mapping):
-            for key, target in (("names", "ch_names"), ("units", "units"), ("sensor", "sensor"), ("fps", "sfreq")):
-                if desc.get(key):
-                    body[target] = desc[key]
-        modalities[column[len(OBSERVATION) :].replace(".", "_")] = body
-    defaults: dict[str, Any] = {
-        "modalities": modalities or None,
-        "trial_column": "trial" if "trial" in names else "episode_index",
-        "time": "timestamp" if "timestamp" in names else None,
-        "ignore": [c for c in (*BOOKKEEPING, "episode_index") if c in names and c != "trial"],
-    }
-    if user.ep is None and user.ep_column is None:
-        if "ep" in names:
-            defaults["ep_column"] = "ep"
-        else:
-            defaults["ep"] = "episode"
-    elif "ep" in names and user.ep_column != "ep":
-        defaults["ignore"].append("ep")  # the EP the user gives replaces the table's
-    if "modality" in names:
-        defaults["modality_column"] = "modality"
-    if "object" not in names and user.object is None and user.object_column is None:
-        raise ImportValidationError(
-            path, None, "object", "the table has no 'object' column: give object (the object of every episode)"
+    if path.is_file():
+        file_spec, ep_modalities, meta = _file_spec(path, user)
+        trials, report = read_table(
+            path, file_spec, {}, verbose=verbose, ep_modalities=ep_modalities, importer="import_lerobot"
         )
-    if "object" in names and user.object is not None:
-        defaults["ignore"].append("object")
-    if defaults["trial_column"] == "trial":
-        defaults["ignore"].append("episode_index")
-    defaults["ignore"] = sorted(set(defaults["ignore"]) - {user.trial_column})
-    given = set(user._changed())
-    merged = {**{k: v for k, v in defaults.items() if k not in given and v is not None}, **user.to_mapping()}
-    if "ignore" in given:
-        merged["ignore"] = sorted({*defaults["ignore"], *user.ignore})
-    eps = meta.get("eps")
-    ep_modalities = None
-    if isinstance(eps, Mapping) and "modality" in names and "modality_column" not in given:
-        ep_modalities = {str(ep): [str(m).replace(".", "_") for m in mods] for ep, mods in eps.items()}
-    trials, report = read_table(
-        path,
-        ImportSpec(**merged, origin=user.origin),
-        {},
-        verbose=verbose,
-        ep_modalities=ep_modalities,
-        importer="import_lerobot",
-    )
-    kept = meta.get("trials", {})
-    if isinstance(kept, Mapping):
-        for t in trials:
-            if isinstance(kept.get(t.trial_id), Mapping):
-                t.meta.clear()
-                t.meta.update(kept[t.trial_id])
-    return trials, report
+        _restore_meta(trials, meta)
+        return trials, report
+    if not path.is_dir():
+        raise ImportValidationError(path, None, "", "no such file or folder")
+    files = sorted(p for p in path.rglob("*.parquet") if p.is_file())
+    if not files:
+        raise ImportValidationError(path, None, "files", "no Parquet files found")
+    label_spec = labels_of(user, path)
+    unlabelled = replace(user, labels=None, label_columns=None, multilabels=None, object_id_column=None)
+    collector = Collector(user.on_error, ImportReport(str(path), n_files=len(files)))
+    trials: list[Trial] = []
+    seen: dict[str, str] = {}
+    for file in progress(files, desc="importing episode files", verbose=verbose):
+        try:
+            file_spec, ep_modalities, meta = _file_spec(file, unlabelled)
+            part, report = read_table(file, file_spec, {}, verbose=False, ep_modalities=ep_modalities)
+        except ImportValidationError as err:
+            collector.problem(err)
+            continue
+        collector.report.skipped.extend(report.skipped)
+        _restore_meta(part, meta)
+        for t in part:
+            if t.trial_id in seen:
+                collector.problem(
+                    ImportValidationError(file, None, "", f"trial {t.trial_id!r} is also in {seen[t.trial_id]}"),
+                    t.trial_id,
+                    t.object_id,
+                )
+                continue
+            seen[t.trial_id] = str(file)
+            trials.append(t)
+    trialset = finish(trials, label_spec, collector, provenance={"source": str(path), "importer": "import_lerobot"})
+    return trialset, collector.report

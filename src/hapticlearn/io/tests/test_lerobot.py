@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
@@ -176,3 +177,24 @@ def test_export_refuses_sets_that_are_not_one_table(tmp_path):
     with pytest.raises(ValueError, match="modality 'ft' differs between trials"):
         export_lerobot(TrialSet([*trials, odd]), tmp_path / "x.parquet")
     assert not (tmp_path / "x.parquet").exists()
+
+
+def test_a_lerobot_dataset_folder_imports_every_episode_file(tmp_path):
+    data = tmp_path / "data" / "chunk-000"
+    data.mkdir(parents=True)
+    (tmp_path / "meta").mkdir()
+    (tmp_path / "meta" / "info.json").write_text(json.dumps({"fps": 30, "features": {}}))
+    first = _lerobot_episode(data / "episode_000000.parquet")
+    (data / "episode_000001.parquet").write_bytes(b"PAR1 not really")
+    (tmp_path / "labels.csv").write_text("object_id,material\ncup,ceramic\n")
+    with pytest.raises(ImportValidationError, match="not a readable Parquet file"):
+        import_lerobot(tmp_path, object="cup")
+    trials, report = import_lerobot(tmp_path, object="cup", on_error="skip", labels="labels.csv")
+    assert list(trials.trial_ids) == ["0", "1"] and report.n_files == 2 and report.n_trials == 2
+    assert [Path(s.file).name for s in report.skipped] == ["episode_000001.parquet"]
+    assert trials.labels("material")[0].tolist() == ["ceramic", "ceramic"]
+    assert trials[0].signal("episode", "state").sfreq == 30.0
+    np.testing.assert_array_equal(trials[0].signal("episode", "state").data, first[:30].T)
+    _lerobot_episode(data / "episode_000001.parquet")  # the same episode indices again
+    trials, report = import_lerobot(tmp_path, object="cup", on_error="skip")
+    assert len(trials) == 2 and [s.reason for s in report.skipped][0].startswith("trial '0' is also in")
