@@ -61,8 +61,7 @@ def _not_blank(pixels: np.ndarray) -> None:
 def report_page(tmp_path_factory) -> Path:
     from sklearn.dummy import DummyClassifier
 
-    from hapticlearn.evaluation import Evaluation
-    from hapticlearn.evaluation._report import write_results_report
+    from hapticlearn.evaluation import Evaluation, write_results_report
     from hapticlearn.model_selection import ObjectGroupKFold
 
     out = tmp_path_factory.mktemp("report")

@@ -32,6 +32,7 @@ from ..model_selection import (
 )
 from ._canary import permutation_interval, permute_labels_across_objects
 from ._evaluation import BASELINES, Evaluation, take
+from ._report import results_figures, write_results_report
 from ._results import Results
 from ._runner import PROTOCOLS, load_config, run_evaluation, validate_config
 from ._scoring import DEFAULT_SCORING, SCORERS
@@ -56,6 +57,8 @@ __all__ = [
     "load_config",
     "run_evaluation",
     "validate_config",
+    "results_figures",
+    "write_results_report",
     "AdjectiveStratifiedObjectSplit",
     "CategoryCoveringObjectSplit",
     "LeaveOneObjectOut",

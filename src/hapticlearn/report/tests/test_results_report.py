@@ -13,8 +13,7 @@ pytest.importorskip("matplotlib")
 
 from sklearn.dummy import DummyClassifier
 
-from hapticlearn.evaluation import Evaluation, Results
-from hapticlearn.evaluation._report import write_results_report
+from hapticlearn.evaluation import Evaluation, Results, write_results_report
 from hapticlearn.evaluation._results import uncomputed_metric_warnings, unseen_class_warnings
 from hapticlearn.model_selection import ObjectGroupKFold, ObjectStratifiedGroupKFold, WithinObjectTrialSplit
 
