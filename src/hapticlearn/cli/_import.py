@@ -205,7 +205,11 @@ def register(app: typer.Typer) -> None:
     @import_cli.command("lerobot")
     def lerobot_cli(
         path: Annotated[
-            Path, typer.Argument(help="LeRobot-style Parquet table: one row per frame, observation.* vector columns.")
+            Path,
+            typer.Argument(
+                help="LeRobot-style Parquet table (one row per frame, observation.* vector columns), or a dataset "
+                "folder of them."
+            ),
         ],
         out: OutOpt,
         mapping: MappingOpt = None,
