@@ -35,6 +35,7 @@ def test_seed_and_overrides(tmp_path):
         result = _evaluate(tmp_path, out, "--seed", "1")
         assert result.exit_code == 0, result.output
     assert "simulated data" in result.output and "majority" in result.output and "chance" in result.output
+    assert "rf accuracy" in " ".join(result.output.split())  # the headline table, pipeline by metric
     a, b = Results.load(tmp_path / "a"), Results.load(tmp_path / "b")
     pd.testing.assert_frame_equal(a.frame, b.frame)  # same seed, same table
 
@@ -55,7 +56,12 @@ def test_seed_and_overrides(tmp_path):
     assert [m["test_objects"] for m in d.manifest] != [m["test_objects"] for m in a.manifest]
 
     again = _evaluate(tmp_path, "a", "--seed", "1")
-    assert again.exit_code == 1 and "exists" in again.output
+    assert again.exit_code == 1 and "exists" in again.output and "--overwrite" in again.output
+    # --overwrite reruns (every fold reused), --json prints exactly what results.json holds, nothing else on stdout
+    as_json = _evaluate(tmp_path, "a", "--seed", "1", "--overwrite", "--json")
+    assert as_json.exit_code == 0, as_json.output
+    assert json.loads(as_json.stdout) == json.loads((tmp_path / "a" / "results.json").read_text())
+    pd.testing.assert_frame_equal(Results.load(tmp_path / "a").frame, b.frame)
 
 
 def test_errors_exit_1_naming_the_field(tmp_path):
