@@ -216,3 +216,24 @@ def test_metadata_paths_must_stay_inside_the_folder(tmp_path):
     trials, report = import_npz(inner / "meta.csv", modalities=MODALITIES, on_error="skip")
     assert len(trials) == 0 and report.skipped_trials == ["t0", "t1", "t2"]
     assert sum("leads outside" in s.reason for s in report.skipped) == 6 == len(report.skipped)
+
+
+def test_sensor_biotac_gives_what_the_feature_step_needs(tmp_path):
+    """Issue 18: raw 22-channel BioTac arrays named only by ``sensor: biotac`` go straight into PHAC features."""
+    from hapticlearn.features import PHACStaticFeatures
+
+    rng = np.random.default_rng(0)
+    rows = []
+    for i in range(4):
+        dc = rng.integers(1000, 3000, size=(22, 300)).astype(float)
+        np.savez(tmp_path / f"r{i}.npz", dc=dc, pac=rng.normal(2000, 20, size=300 * 22))
+        rows.append({"file": f"r{i}.npz", "trial": f"r{i}", "object": "sponge" if i < 2 else "cork", "ep": "squeeze"})
+    pd.DataFrame(rows).to_csv(tmp_path / "meta.csv", index=False)
+    modalities = {"biotac0": {"key": "dc", "sensor": "biotac"}, "biotac0_pac": {"key": "pac", "sensor": "biotac"}}
+    trials, _ = import_npz(tmp_path / "meta.csv", modalities=modalities)
+    dc, pac = trials[0].signal("squeeze", "biotac0"), trials[0].signal("squeeze", "biotac0_pac")
+    assert dc.ch_names == ("PDC", "TDC", "TAC", *(f"E{i}" for i in range(1, 20))) and dc.sfreq == 100.0
+    assert pac.ch_names == ("PAC",) and pac.sfreq == 2200.0 and pac.units == ("counts",)
+    with pytest.warns(RuntimeWarning, match="TDC time constant"):  # random temperatures have no time constant
+        features = PHACStaticFeatures(gripper=None).fit_transform(trials)
+    assert features.shape == (4, 34)
