@@ -107,6 +107,7 @@ class EPBeliefModel(BaseEstimator):
 
     def _fit(self, X, y, groups) -> EPBeliefModel:
         self._validate_params()
+        self.__dict__.pop("_gain_cache", None)
         if not isinstance(X, Mapping) or not len(X):
             raise TypeError(f"X must map source names to (n_cases, n_recordings, n_features) arrays, got {type(X)}")
         y = np.asarray(y)
@@ -217,16 +218,25 @@ class EPBeliefModel(BaseEstimator):
     def expected_gain(self, posterior: np.ndarray, source: str) -> float:
         """Expected entropy drop (bits, summed over factors) of one more recording of ``source``."""
         check_is_fitted(self)
-        Q, Y = self.samples_[source]
-        counts = self.sample_counts_[source]
-        ratio = (Q / self.prior_[None]) ** self.temperature
+        ratio, Y, inv_count = self._gain_tables(source)
         new = posterior[None] * ratio
         new /= new.sum(axis=-1, keepdims=True)
         factors = np.arange(self.n_factors_)[None, :]
-        weight = posterior[factors, Y] / np.maximum(counts[factors, Y], 1)  # predictive weight of each sample
+        weight = posterior[factors, Y] * inv_count  # predictive weight of each sample
         weight = weight / np.maximum(weight.sum(axis=0, keepdims=True), 1e-12)
         expected = (weight * entropy_bits(new)).sum(axis=0)
         return float((entropy_bits(posterior) - expected).sum())
+
+    def _gain_tables(self, source: str):
+        """Per-sample likelihood ratios, labels and ``1 / count`` of each sample's class (computed once)."""
+        cache = self.__dict__.setdefault("_gain_cache", {})
+        if source not in cache:
+            Q, Y = self.samples_[source]
+            counts = self.sample_counts_[source]
+            factors = np.arange(self.n_factors_)[None, :]
+            cache[source] = ((Q / self.prior_[None]) ** self.temperature, Y,
+                             1.0 / np.maximum(counts[factors, Y], 1))
+        return cache[source]
 
     def predict(self, posterior: np.ndarray) -> np.ndarray:
         """The decision of a posterior: a class label (single) or a 0/1 row (multilabel, ``p > 0.5``)."""
