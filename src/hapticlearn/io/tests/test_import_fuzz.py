@@ -322,11 +322,13 @@ def _csv_rows(f: dict[str, Any], ep_column: bool) -> list[list[str]] | bytes:
     return rows
 
 
-def _effective_break(f: dict[str, Any]) -> str | None:
-    """Breaks that need at least 2 (or 3) samples to exist at all."""
+def _effective_break(f: dict[str, Any], ep_column: bool) -> str | None:
+    """The break of a file, if it exists at all: some need 2 or 3 samples, or an EP column."""
     n = f["data"].shape[1]
     brk = f["break"]
     if brk == "repeated time" and n < 2 or brk == "backwards time" and n < 3:
+        return None
+    if brk == "ep comes back" and not ep_column:
         return None
     return brk
 
@@ -338,7 +340,7 @@ def _check_csv(case: dict[str, Any], tally: Tally) -> None:
         for i, f in enumerate(files):
             _write(folder / f"f{i}.csv", _csv_rows(f, ep_column))
         kw = {"ep_column": "phase"} if ep_column else {"ep": "tap"}
-        bad = {f"f{i}" for i, f in enumerate(files) if _effective_break(f) is not None}
+        bad = {f"f{i}" for i, f in enumerate(files) if _effective_break(f, ep_column) is not None}
         good = {f"f{i}": f["data"] for i, f in enumerate(files) if f"f{i}" not in bad}
         try:
             trials, report = import_csv(
