@@ -261,19 +261,20 @@ def unseen_class_warnings(y: np.ndarray, folds, classes, scope: str = "") -> lis
             n_test = int(np.isin(y[test], unseen).sum())
         else:  # multilabel (0/1 columns) or multioutput (a class per column)
             names, n_test = [], 0
+            binary = y.dtype.kind in "iub" and set(np.unique(y).tolist()) <= {0, 1}
             for j, c in enumerate(classes):
-                col_train, col_test = set(y[train, j].tolist()), set(y[test, j].tolist())
-                missing = col_test - col_train
-                if y.dtype.kind in "iub" and set(np.unique(y).tolist()) <= {0, 1}:
+                missing = set(y[test, j].tolist()) - set(y[train, j].tolist())
+                if binary:
                     missing &= {1}  # a label whose positives are all in test
                 if missing:
-                    names.append(str(c) if len(missing) == 1 and missing == {1} else f"{c}={sorted(missing, key=str)}")
-            what = "label(s)/value(s)"
+                    names.append(str(c) if binary else f"{c}={sorted(missing, key=str)}")
+            what = "positives of label(s)" if binary else "output value(s)"
         if names:
             count = f" ({n_test} test trials)" if n_test else ""
+            fix = ("adjective_stratified" if y.ndim == 2 or scope else "stratified_group_kfold, category_covering")
             out.append(f"fold {k}{where}: test {what} {names} never seen in training{count}; no pipeline can "
                        "predict them, so this fold understates every score; choose a protocol that keeps every "
-                       "class in training (stratified_group_kfold, category_covering)")
+                       f"class in training ({fix})")
     return out
 
 
