@@ -158,19 +158,20 @@ ANY_VALUE = st.recursive(
 
 
 @st.composite
-def mappings(draw) -> tuple[dict[str, Any], str | None, bool | None]:
-    """A mapping, the key changed, and whether it is invalid by construction (``None``: unknown)."""
+def mappings(draw) -> tuple[dict[str, Any], str | None, bool | None, bool]:
+    """A mapping, the key changed, whether it is invalid by construction (``None``: unknown), whether a file."""
     mapping = dict(GOOD_MAPPING)
+    as_file = draw(st.booleans())  # a YAML mapping file, or a dict
     kind = draw(st.integers(0, 3))
     if kind == 0:
-        return mapping, None, False
+        return mapping, None, False, as_file
     if kind == 1:  # a value of the wrong type
         key = draw(st.sampled_from(sorted(WRONG)))
         mapping[key] = draw(st.sampled_from(WRONG[key]))
-        return mapping, key, True
+        return mapping, key, True, as_file
     key = draw(st.sampled_from(sorted(WRONG)))  # any value at all: valid or not, never another exception
     mapping[key] = draw(ANY_VALUE)
-    return mapping, key, None
+    return mapping, key, None, as_file
 
 
 def _recordings(folder: Path, n: int = 2) -> dict[str, np.ndarray]:
@@ -192,13 +193,19 @@ def _write(path: Path, content: list[list[str]] | bytes) -> None:
         csv.writer(f).writerows(content)
 
 
-def _check_mapping(case: tuple[dict[str, Any], str | None, bool | None], tally: Tally) -> None:
-    mapping, key, invalid = case
+def _check_mapping(case: tuple[dict[str, Any], str | None, bool | None, bool], tally: Tally) -> None:
+    mapping, key, invalid, as_file = case
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         data = _recordings(folder)
+        source: Any = mapping
+        if as_file:
+            import yaml
+
+            source = folder / "mapping.yaml"
+            source.write_text(yaml.safe_dump(mapping, allow_unicode=True), encoding="utf-8")
         try:
-            spec = ImportSpec.from_mapping(mapping)
+            spec = ImportSpec.from_mapping(source)
             trials, _ = import_csv(folder, spec)
         except ImportValidationError as err:
             if invalid is False:
