@@ -92,6 +92,8 @@ def file_infos(
             out.append((path, info))
         return out
     if discover is None:
+        if Path(glob).is_absolute() or ".." in Path(glob).parts:
+            raise ImportValidationError(folder, None, "files", f"the glob {glob!r} must stay inside the folder")
         paths = sorted(p for p in folder.glob(glob) if p.is_file())
     else:
         glob, paths = "", discover(folder)
@@ -99,6 +101,9 @@ def file_infos(
         raise ImportValidationError(folder, None, "files", f"no {what} found" + (f" matching {glob!r}" if glob else ""))
     for path in paths:
         try:
+            inside(
+                folder, str(path.relative_to(folder)) if path.is_relative_to(folder) else str(path), str(path), None, ""
+            )
             out.append((path, info_from_name(path.name, pattern, str(path))))
         except ImportValidationError as err:
             collector.problem(err)

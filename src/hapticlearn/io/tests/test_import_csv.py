@@ -450,3 +450,20 @@ def test_unknown_sensor_fills_nothing_and_says_so(tmp_path, caplog):
         folder, modalities={"b": {"columns": ["pdc"], "sensor": "biotak"}}, ep="t", object="o", sfreq=9
     )
     assert trials[0].signal("t", "b").ch_names == ("pdc",) and "'biotak' is not a registered sensor" in caplog.text
+
+
+def test_files_must_stay_inside_the_folder(tmp_path):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    _biotac_csv(tmp_path / "outside.csv", ["pdc"])
+    _biotac_csv(folder / "a.csv", ["pdc"])
+    (folder / "link.csv").symlink_to(tmp_path / "outside.csv")
+    kw = {"modalities": {"b": ["pdc"]}, "ep": "t", "object": "o", "sfreq": 10}
+    with pytest.raises(ImportValidationError, match="the glob '../\\*.csv' must stay inside the folder"):
+        import_csv(folder, files="../*.csv", **kw)
+    trials, report = import_csv(folder, on_error="skip", **kw)
+    assert list(trials.trial_ids) == ["a"] and "leads outside the folder" in report.skipped[0].reason
+    table = folder / "files.csv"
+    table.write_text("file,trial\n../outside.csv,x\na.csv,a\n")
+    trials, report = import_csv(folder, files_table="files.csv", on_error="skip", **kw)
+    assert list(trials.trial_ids) == ["a"] and (report.skipped[0].row, report.skipped[0].field) == (2, "file")
