@@ -394,13 +394,17 @@ def _script() -> list[str]:
     [
         (lambda tmp, files: ["evaluate", _write(tmp / "lol.yaml", LOL)], "expand to more"),
         (lambda tmp, files: ["simulate", "--objects", str(10**12), "--out", tmp / "x.h5"], EXPECT_SIZE),
-        (lambda tmp, files: ["info", files["truncated_h5"]], "truncated.h5"),
+        (lambda tmp, files: ["export", files.get("model_code_weights"), "--out", tmp / "m.onnx"], "not a weights file"),
     ],
-    ids=["billion-laughs", "huge-simulate", "truncated-h5"],
+    ids=["billion-laughs", "huge-simulate", "export-code-weights"],
 )
 def test_the_real_entry_point_in_a_subprocess(args, expect, files, tmp_path):
+    """Also catches what in-process runs cannot see: warnings printed as extra lines on stderr."""
+    argv = args(tmp_path, files)
+    if None in argv:
+        pytest.skip("torch is not installed: no model folder")
     env = {k: v for k, v in os.environ.items() if k != "HAPTICLEARN_DEBUG"}
-    proc = subprocess.run([*_script(), *[str(a) for a in args(tmp_path, files)]], capture_output=True, text=True,
+    proc = subprocess.run([*_script(), *[str(a) for a in argv]], capture_output=True, text=True,
                           timeout=120, cwd=tmp_path, env=env)
     assert proc.returncode == 1, proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout

@@ -226,7 +226,9 @@ def _read_weights(file: Path) -> dict[str, torch.Tensor]:
     if not file.is_file():
         raise FileNotFoundError(f"{file}: the model's weights are missing")
     try:
-        state = torch.load(file, map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():  # torch's notes on a foreign pickle protocol: the file is judged below
+            warnings.simplefilter("ignore", UserWarning)
+            state = torch.load(file, map_location="cpu", weights_only=True)
     except Exception as err:  # torch raises UnpicklingError, RuntimeError, EOFError... for a damaged or foreign file
         message = " ".join(str(err).split())[:200]
         raise ModelFileError(f"{file}: not a weights file written by save_model ({type(err).__name__}: {message})") \
