@@ -7,6 +7,7 @@ in object-level tables joined by object id (every trial of an object shares them
 from __future__ import annotations
 
 import copy as _copy
+import functools
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
@@ -36,28 +37,49 @@ def _resample_linear(x: np.ndarray, n: int) -> np.ndarray:
 _MAX_DENOMINATOR = 128
 
 
+@functools.lru_cache(maxsize=64)
+def _poly_filter(up: int, down: int) -> np.ndarray:
+    """The low-pass FIR filter ``scipy.signal.resample_poly`` designs for ``up/down`` (its default), designed once."""
+    from scipy.signal import firwin
+
+    max_rate = max(up, down)
+    return firwin(2 * 10 * max_rate + 1, 1.0 / max_rate, window=("kaiser", 5.0))
+
+
+def _poly(x: np.ndarray, up: int, down: int) -> np.ndarray:
+    from scipy.signal import resample_poly
+
+    if up == down:  # a factor of 1 (e.g. 1001 -> 1000 samples, nearest to 1/1): nothing to filter
+        return x
+    return resample_poly(x, up, down, axis=1, window=_poly_filter(up, down))  # it copies the filter
+
+
 def _resample_antialiased(x: np.ndarray, n: int) -> np.ndarray:
     """Down-sample each row of ``x`` onto ``n`` points with a low-pass (anti-aliasing) polyphase filter.
 
     The straight line through each row's first and last samples is taken out, so offsets (a BioTac
     reads ~2000 counts) and ramps pass exactly and the row starts and ends at 0 for the filter's zero
     padding; the rest goes through ``scipy.signal.resample_poly`` by the nearest rational factor
-    ``up/down`` (denominator at most ``_MAX_DENOMINATOR``), is interpolated onto the same grid as
+    ``up/down`` (denominator at most ``_MAX_DENOMINATOR``; a factor above 8 goes through integer
+    decimation stages of at most 10 first, which keeps the filters short), is interpolated onto the same grid as
     up-sampling uses (``n`` points from the first to the last sample; past the last filtered sample the
     line through the last two is extended, less than one output sample), and the line is added back.
     """
     from fractions import Fraction
 
-    from scipy.signal import resample_poly
-
     n_in = x.shape[1]
-    ratio = Fraction(n, n_in).limit_denominator(max(_MAX_DENOMINATOR, -(-n_in // n)))
-    if ratio == 0:
-        ratio = Fraction(1, -(-n_in // n))
     first, last = x[:, :1], x[:, -1:]
     line = first + (last - first) * (np.arange(n_in) / (n_in - 1))
-    y = resample_poly(x - line, ratio.numerator, ratio.denominator, axis=1)
-    pos = np.arange(y.shape[1]) * (ratio.denominator / ratio.numerator)
+    y, step = x - line, 1
+    while y.shape[1] > 8 * n:  # a large factor: integer stages of at most 10 first (filters of <= 201 taps)
+        q = min(10, y.shape[1] // (4 * n))
+        y, step = _poly(y, 1, q), step * q
+    n_mid = y.shape[1]
+    ratio = Fraction(n, n_mid).limit_denominator(max(_MAX_DENOMINATOR, -(-n_mid // n)))
+    if ratio == 0:
+        ratio = Fraction(1, -(-n_mid // n))
+    y = _poly(y, ratio.numerator, ratio.denominator)
+    pos = np.arange(y.shape[1]) * (step * ratio.denominator / ratio.numerator)
     target = np.linspace(0.0, n_in - 1.0, n)
     out = np.stack([np.interp(target, pos, row) for row in y])
     beyond = target > pos[-1]
