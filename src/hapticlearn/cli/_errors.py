@@ -8,6 +8,8 @@ model: our error types, ``ValueError``, ``OSError``, YAML and text-decoding erro
 
 from __future__ import annotations
 
+import os
+import pickle
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -36,6 +38,9 @@ def describe(err: BaseException) -> tuple[str, int]:
         if err.filename is not None and err.strerror:
             target = f"{err.filename} -> {err.filename2}" if err.filename2 is not None else f"{err.filename}"
             return _one_line(f"{target}: {err.strerror}"), EXIT_USER
+        number = err.args[0] if len(err.args) == 1 and isinstance(err.args[0], int) else err.errno
+        if number is not None and not err.strerror:  # a bare OSError(2) would print as "2"
+            return f"{os.strerror(number)} (errno {number})", EXIT_USER
         return _one_line(str(err) or type(err).__name__), EXIT_USER
     if isinstance(err, yaml.MarkedYAMLError):
         mark = err.problem_mark or err.context_mark
@@ -47,7 +52,8 @@ def describe(err: BaseException) -> tuple[str, int]:
         return _one_line(f"{err} (an optional extra is not installed?)"), EXIT_USER
     if isinstance(err, MemoryError):
         return "out of memory: the input asks for more than this machine has", EXIT_USER
-    if isinstance(err, ValueError):  # our error types (FormatError, ConfigError, ...) derive from it
+    if isinstance(err, (ValueError, pickle.UnpicklingError)):  # our error types (FormatError, ConfigError,
+        # ModelFileError, ImportValidationError...) derive from ValueError; UnsafePickleError from UnpicklingError
         return _one_line(str(err) or type(err).__name__), EXIT_USER
     message = _one_line(f"{type(err).__name__}: {err}") if str(err) else type(err).__name__
     return f"internal error: {message} (run with --debug for the traceback)", EXIT_INTERNAL
