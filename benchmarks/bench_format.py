@@ -1,7 +1,7 @@
 """Speed and size of the hapticlearn HDF5 format (schema 2) against bare h5py writing/reading the same arrays.
 
-For each corpus (the real 1000 BioTac sliding trials, and a simulated PHAC-2-shaped corpus) and each
-compression (none, lzf, gzip), in the same run:
+For each corpus (the real 1000 BioTac sliding trials, and a simulated PHAC-2-shaped corpus,
+``simulate("phac", size="tiny")``) and each compression (none, lzf, gzip), in the same run:
 
 - save: ``TrialSet.save`` vs bare h5py writing every signal and image as one dataset with the same filter
   (no metadata, no checksums, no validation), MB/s of array bytes and the ratio;
@@ -129,7 +129,8 @@ def main() -> None:
             rows += bench_corpus("real: biotac-slide-20mat", real, args.repeat, folder)
         else:
             print(f"real corpus skipped ({home / 'biotac-slide-20mat'} not found or --skip-real)")
-        rows += bench_corpus("simulated: phac default", simulate("phac", random_state=0), args.repeat, folder)
+        sim = simulate("phac", size="tiny", random_state=0)
+        rows += bench_corpus("simulated: phac tiny", sim, args.repeat, folder)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     print(f"\n{'corpus':28} {'comp':5} {'save':>7} {'bare':>7} {'x':>5} {'read':>7} {'bare':>7} {'x':>5} "

@@ -13,8 +13,18 @@ from typing import Any
 
 import h5py
 import numpy as np
+from h5py import h5d, h5s, h5z
 
-__all__ = ["FormatError", "FORMAT_NAME", "SUFFIXES", "H5LazyArray", "guard", "bounded_json", "check_array"]
+__all__ = [
+    "FormatError",
+    "FORMAT_NAME",
+    "SUFFIXES",
+    "H5LazyArray",
+    "guard",
+    "bounded_json",
+    "check_array",
+    "check_stored",
+]
 
 FORMAT_NAME = "hapticlearn.TrialSet"
 SUFFIXES = (".h5", ".hdf5")
@@ -58,6 +68,66 @@ def bounded_json(text: str, max_depth: int, path: str, where: str) -> Any:
         return json.loads(text)
     except (ValueError, RecursionError) as err:
         raise FormatError(f"{path}: {where}: not valid JSON ({err})") from None
+
+
+def check_stored(ds: h5py.Dataset, path: str, where: str, checksummed: bool = True) -> None:
+    """Refuse a dataset whose chunks are not all stored in their place with the Fletcher32 check applied.
+
+    HDF5 silently reads fill values (zeros) where a chunk is missing, and skips the Fletcher32 check of a
+    chunk whose filter mask says so; every non-empty dataset the schema-2 writer makes is chunked with
+    Fletcher32 (the last filter) and has all its chunks, each at its place in the chunk grid, so anything
+    else means a damaged chunk index or filter pipeline. (``checksummed=False``: schema-1 datasets.)
+    """
+    dsid = ds.id
+    shape = dsid.shape
+    if not all(shape):
+        return
+    plist = dsid.get_create_plist()
+    if plist.get_layout() != h5d.CHUNKED:
+        if checksummed:
+            raise FormatError(f"{path}: {where}: not chunked, so it has no Fletcher32 checksum (damaged layout)")
+        return
+    chunks = plist.get_chunk()
+    n_filters = plist.get_nfilters()
+    must_apply = 0
+    if n_filters and plist.get_filter(n_filters - 1)[0] == h5z.FILTER_FLETCHER32:
+        must_apply = 1 << (n_filters - 1)
+    elif checksummed:
+        raise FormatError(f"{path}: {where}: has no Fletcher32 checksum filter (damaged filter pipeline)")
+    grid = [-(-n // c) for n, c in zip(shape, chunks)]
+    expected = int(np.prod(grid))
+    stored = dsid.get_num_chunks()
+    if stored != expected:
+        raise FormatError(f"{path}: {where}: {stored} of {expected} chunks stored (damaged chunk index)")
+    seen = set()
+    for i in range(stored):
+        info = dsid.get_chunk_info(i)
+        place = tuple(o // c for o, c in zip(info.chunk_offset, chunks))
+        aligned = all(o % c == 0 for o, c in zip(info.chunk_offset, chunks))
+        if info.filter_mask & must_apply or not aligned or not all(p < g for p, g in zip(place, grid)) or place in seen:
+            raise FormatError(
+                f"{path}: {where}: chunk {i} at {info.chunk_offset} (filter mask {info.filter_mask}) does not fit "
+                f"the dataset's chunk grid or skips its checksum (damaged chunk index)"
+            )
+        seen.add(place)
+
+
+def read_checked(
+    ds: h5py.Dataset, shape: tuple, dtype: np.dtype, role: str, path: str, where: str, checksummed: bool
+) -> np.ndarray:
+    """Read a signal or image dataset that must have ``shape`` and ``dtype``, checking its storage and samples."""
+    if not isinstance(ds, h5py.Dataset):
+        raise FormatError(f"{path}: {where}: is a {type(ds).__name__}, not a dataset")
+    dsid = ds.id
+    if dsid.shape != tuple(shape) or dsid.dtype != dtype:
+        raise FormatError(f"{path}: {where}: stored {dsid.dtype} {dsid.shape}, the tables say {dtype} {tuple(shape)}")
+    if dtype.kind not in "iuf":
+        raise FormatError(f"{path}: {where}: dtype {dtype} is not a real number type (int, uint or float)")
+    check_stored(ds, path, where, checksummed)
+    out = np.empty(shape, dtype=dtype)
+    if out.size:
+        dsid.read(h5s.ALL, h5s.ALL, out)
+    return check_array(out, role, path, where)
 
 
 def check_array(data: np.ndarray, role: str, path: str, where: str) -> np.ndarray:
@@ -124,12 +194,12 @@ class H5LazyArray:
 
     ``stamp`` (from the file when it was opened) lets :meth:`load` refuse to read from a file that
     has since been rewritten. ``dtype`` is the stored type; ``role`` is ``"signal"`` (returned as float64)
-    or ``"image"``. Every
+    or ``"image"``; ``checksummed``: a schema-2 dataset, which must carry its Fletcher32 checksum. Every
     failure at access time (damaged chunk, checksum mismatch, wrong shape or dtype, NaN) is a
     :class:`FormatError` naming the file, the dataset and the trial.
     """
 
-    __slots__ = ("path", "name", "shape", "dtype", "where", "stamp", "role")
+    __slots__ = ("path", "name", "shape", "dtype", "where", "stamp", "role", "checksummed")
 
     def __init__(
         self,
@@ -140,10 +210,11 @@ class H5LazyArray:
         where: str,
         stamp: tuple[int, int, int] | None = None,
         role: str = "signal",
+        checksummed: bool = False,
     ) -> None:
         self.path, self.name, self.shape, self.where = path, name, tuple(int(s) for s in shape), where
         self.dtype = np.dtype(dtype)
-        self.stamp, self.role = stamp, role
+        self.stamp, self.role, self.checksummed = stamp, role, checksummed
 
     def load(self) -> np.ndarray:
         """Read the array, refusing damaged data, NaN/inf samples and a file changed since it was opened."""
@@ -159,14 +230,7 @@ class H5LazyArray:
         where = f"{self.where} [{self.name}]"
         with guard(self.path, where):
             ds = handle(self.path, self.stamp)[self.name]
-            if not isinstance(ds, h5py.Dataset):
-                raise FormatError(f"{self.path}: {where}: is a {type(ds).__name__}, not a dataset")
-            if ds.shape != self.shape or ds.dtype != self.dtype:
-                raise FormatError(
-                    f"{self.path}: {where}: stored {ds.dtype} {ds.shape}, the tables say {self.dtype} {self.shape}"
-                )
-            data = ds[()]
-        return check_array(np.asarray(data), self.role, self.path, where)
+            return read_checked(ds, self.shape, self.dtype, self.role, self.path, where, self.checksummed)
 
     def __repr__(self) -> str:
         return f"<H5LazyArray {self.path}:{self.name} {self.shape}>"

@@ -10,7 +10,7 @@ import pandas as pd
 
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
-from ._hdf5_common import FormatError, H5LazyArray, bounded_json, check_array, guard
+from ._hdf5_common import FormatError, H5LazyArray, bounded_json, check_array, check_stored, guard
 
 __all__ = ["read_v1"]
 
@@ -62,6 +62,7 @@ def _array(ds: h5py.Dataset, role: str, preload: bool, path: str, where: str, st
             raise FormatError(f"{path}: {where}: dtype {dtype} is not a real number type")
         if not preload:
             return H5LazyArray(path, ds.name, shape, dtype, where, stamp, role)
+        check_stored(ds, path, where, checksummed=False)
         return check_array(ds[()], role, path, where)
 
 

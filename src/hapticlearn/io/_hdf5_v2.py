@@ -16,7 +16,7 @@ import pandas as pd
 from .._trial import Signal, Trial, _materialise
 from .._trialset import TrialSet
 from .._version import __version__
-from ._hdf5_common import FORMAT_NAME, FormatError, H5LazyArray, bounded_json, check_array, guard
+from ._hdf5_common import FORMAT_NAME, FormatError, H5LazyArray, bounded_json, check_stored, guard, read_checked
 
 __all__ = ["write_v2", "read_v2", "escape_column"]
 
@@ -178,6 +178,7 @@ class _Reader:
         """A 1-D column dataset of dtype kind in ``kinds`` (and length ``n``), read and checksum-verified."""
         ds = self.node(name, h5py.Dataset)
         with guard(self.path, name):
+            check_stored(ds, self.path, name)
             values = ds[()]
         if not isinstance(values, np.ndarray) or values.ndim != 1:
             raise self.fail(name, f"must be a 1-D column, got shape {np.shape(values)}")
@@ -235,16 +236,14 @@ class _Reader:
     def array(self, name: str, role: str, shape: tuple[int, ...], dtype: np.dtype, where: str) -> Any:
         full = f"arrays/{name}"
         if not self.preload:  # not opened now (that would cost most of a read): checked when loaded
-            return H5LazyArray(self.path, f"/{full}", shape, dtype, where, self.stamp, role)
-        ds = self.node(full, h5py.Dataset)
+            return H5LazyArray(self.path, f"/{full}", shape, dtype, where, self.stamp, role, checksummed=True)
         label = f"{where} [{full}]"
         with guard(self.path, label):
-            stored_shape, stored_dtype = ds.shape, ds.dtype
-        if stored_shape != shape or stored_dtype != dtype:
-            raise self.fail(label, f"stored {stored_dtype} {stored_shape}, the tables say {dtype} {shape}")
-        with guard(self.path, label):
-            data = ds[()]
-        return check_array(data, role, self.path, label)
+            try:
+                ds = self.arrays[name]
+            except KeyError:
+                raise self.fail(label, "missing dataset") from None
+            return read_checked(ds, shape, dtype, role, self.path, label, checksummed=True)
 
     def table(self, group: str) -> pd.DataFrame:
         self.node(group, h5py.Group)
@@ -319,7 +318,7 @@ class _Reader:
         oimg_objects = self.ids("object_images/object_id", n_oimg)
         oimg_views = self.ids("object_images/view", n_oimg)
         oimg_shapes, oimg_dtypes = self.shapes("object_images", n_oimg)
-        arrays = self.node("arrays", h5py.Group)
+        arrays = self.arrays = self.node("arrays", h5py.Group)
         with guard(path, "arrays"):
             n_arrays = len(arrays)
         if n_arrays != n_sig + n_img + n_oimg:

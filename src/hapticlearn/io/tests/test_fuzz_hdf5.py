@@ -1,8 +1,9 @@
 """Fuzzing the HDF5 reader: corrupted TrialSet files must give ``FormatError``, never another exception or silence.
 
-Hypothesis generates corruptions of small valid files: truncations, byte flips anywhere in the file (structure
-and data), and h5py-level edits that break the schema (deleted or dangling datasets, wrong dtypes and lengths,
-duplicate ids, NaN samples, bad UTF-8, deeply nested JSON, bad schema versions). Each corrupted file is read
+Hypothesis generates corruptions of small valid files (four of schema 2, the schema-1 fixture):
+truncations, byte flips anywhere in the file (structure and data), and h5py-level edits that break the
+schema (deleted or dangling datasets, wrong dtypes and lengths, duplicate ids, NaN samples, bad UTF-8,
+deeply nested JSON, bad schema versions). Each corrupted file is read
 twice (``preload=True``, and ``preload=False`` followed by ``load()``) in a worker subprocess, so a crash of
 the process is counted rather than fatal. Every read is classified:
 
@@ -10,7 +11,9 @@ the process is counted rather than fatal. Every read is classified:
 - ``intact``: read without error and equal to the original (the corruption touched nothing that is read);
 - ``undocumented``: any other exception;
 - ``silent``: read without error but different from the original (an invalid file accepted);
-- ``crash``: the worker process died.
+- ``crash``: the worker process died;
+- ``v1_unchecksummed``: a byte flip in the schema-1 file read as different samples: version 1 has no
+  checksums (the reason for version 2), so this is a known limit, counted apart.
 
 Profile from ``HAPTICLEARN_FUZZ_PROFILE``: ``fast`` (default, in ``make test``: 250 fixed-seed cases; asserts
 zero undocumented, silent and crash) or ``long`` (``make fuzz``: 10,000 cases; prints the counts, same asserts).
@@ -257,6 +260,8 @@ class _Corpus(dict):
 def corpus(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fuzz_bases")
     bases = [ts.save(folder / f"base{i}.h5", compression=c) for i, (ts, c) in enumerate(_base_trialsets())]
+    bases.append(folder / "v1.h5")  # a schema-1 file: the version-1 reader is fuzzed too
+    bases[-1].write_bytes((Path(__file__).parent / "data" / "v1_small.h5").read_bytes())
     worker = _Worker(bases)
     counts: collections.Counter = collections.Counter()
     examples: dict[str, str] = {}
@@ -322,16 +327,21 @@ def _corrupt(corpus: dict, base: int, kind: str, arg, target: Path) -> str:
 def test_corrupted_files_give_format_error(corpus, case):
     base, kind, arg = case.draw(corruptions(len(corpus["bases"])))
     target = corpus["folder"] / "case.h5"
-    description = _corrupt(corpus, base, kind, arg, target)
+    description = f"base{base} " + _corrupt(corpus, base, kind, arg, target)
     outcomes = corpus["worker"].classify(base, target)
     target.unlink()
     for outcome in outcomes:
         label = outcome.split("=")[0]
+        if label == "silent" and kind == "flip" and base == len(corpus["bases"]) - 1:
+            label = "v1_unchecksummed"  # schema 1 has no checksums: flipped sample bytes cannot be seen
         corpus["counts"][label] += 1
         if label in ("undocumented", "silent", "crash"):
             corpus["examples"].setdefault(f"{label}: {description}", outcome)
-        if description == "unchanged":
+        if description.endswith(" unchanged"):
             assert label == "intact", (description, outcome)
+    done = sum(corpus["counts"].values()) // 2
+    if PROFILE == "long" and done % 500 == 0:  # progress, so an interrupted long run still reports
+        print(f"\nHDF5 fuzz after {done} files: {json.dumps(dict(sorted(corpus['counts'].items())))}", flush=True)
 
 
 def test_fuzz_counts(corpus):

@@ -186,7 +186,7 @@ def test_nan_samples_in_file_are_refused(saved):
         data = f[name][()]
         data[3, 7] = np.inf
         del f[name]
-        f.create_dataset(name, data=data)
+        f.create_dataset(name, data=data, chunks=data.shape, fletcher32=True)  # a valid checksum of bad data
 
     _edit(saved, poison)
     with pytest.raises(FormatError, match="trial 'fabric_01_t00', EP 'slide', modality 'biotac0'.* NaN or inf"):
@@ -212,7 +212,7 @@ def test_labels_for_unknown_objects_in_file(saved):
         index = f["objects/object_id"][()].astype("S16")
         index[0] = b"ghost"
         del f["objects/object_id"]
-        f["objects"].create_dataset("object_id", data=index)
+        f["objects"].create_dataset("object_id", data=index, chunks=index.shape, fletcher32=True)
 
     _edit(saved, rename)
     with pytest.raises(FormatError, match="objects/object_id: one row per explored object.*'ghost'"):
@@ -394,7 +394,7 @@ def test_dangling_link_and_duplicate_column_name(tmp_path):
         f["arrays/s0000002"] = h5py.SoftLink("/nowhere")
 
     _edit(path, dangle)
-    with pytest.raises(FormatError, match="l.h5: arrays/s0000002: KeyError"):
+    with pytest.raises(FormatError, match="l.h5: trial 'cork_t00', EP 'slide', modality 'gripper' \\[arrays/s0000002\\]: missing"):
         read_trialset(path)
     path = _v1_fixture_contents().save(tmp_path / "c.h5")
     _edit(path, lambda f: f["objects/column_names"].__setitem__(1, b"category"))
