@@ -27,9 +27,11 @@ from threadpoolctl import threadpool_limits
 
 from ..model_selection import object_inner_cv
 
-__all__ = ["EPBeliefModel", "entropy_bits"]
+__all__ = ["TEMPERATURES", "EPBeliefModel", "entropy_bits"]
 
 _EPS = 1e-4
+#: The temperatures ``temperature="auto"`` chooses from.
+TEMPERATURES = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
 
 
 def entropy_bits(p: np.ndarray) -> np.ndarray:
@@ -62,9 +64,11 @@ class EPBeliefModel(BaseEstimator):
         Platt scaling or isotonic regression (:class:`~sklearn.calibration.CalibratedClassifierCV`).
     n_inner : int, default=3
         Inner folds of whole training objects for the calibration (:func:`object_inner_cv`).
-    temperature : float, default=1.0
+    temperature : float or "auto", default=1.0
         Exponent on each recording's likelihood ratio: below 1 tempers evidence from recordings that are not
-        truly independent (repeated touches of one object).
+        truly independent (repeated touches of one object). ``"auto"`` picks it from :data:`TEMPERATURES` by the
+        log-loss of the posterior after all of a training case's recordings, from their out-of-fold outputs
+        (training objects only).
     random_state : int, default=0
 
     Attributes
@@ -77,6 +81,8 @@ class EPBeliefModel(BaseEstimator):
         Training label frequencies (add-one smoothed).
     models_ : dict of source -> list of fitted calibrated classifiers (one per factor, ``None`` where constant)
     scalers_ : dict of source -> StandardScaler
+    temperature_ : float
+        The temperature used (chosen on training cases where ``temperature="auto"``).
     samples_ : dict of source -> (Q, Y)
         Out-of-fold calibrated probabilities ``(n, L, K)`` of the training recordings and their labels ``(n, L)``.
     """
@@ -85,7 +91,7 @@ class EPBeliefModel(BaseEstimator):
         "estimator": [None, HasMethods(["fit", "predict_proba"])],
         "method": [StrOptions({"sigmoid", "isotonic"})],
         "n_inner": [Interval(Integral, 2, None, closed="left")],
-        "temperature": [Interval(Real, 0, None, closed="right")],
+        "temperature": [Interval(Real, 0, None, closed="right"), StrOptions({"auto"})],
         "random_state": ["random_state"],
     }
 
@@ -136,6 +142,7 @@ class EPBeliefModel(BaseEstimator):
         counts = np.stack([np.bincount(Y[:, j], minlength=n_values) for j in range(n_factors)])
         self.prior_ = (counts + 1.0) / (counts.sum(axis=1, keepdims=True) + n_values)
         self.models_, self.samples_, self.sample_counts_, self.scalers_ = {}, {}, {}, {}
+        cases: dict[str, np.ndarray] = {}
         for source in self.sources_:
             rows, case = source_rows(X, source)
             if not len(rows):
@@ -150,11 +157,29 @@ class EPBeliefModel(BaseEstimator):
                 oof[:, j] = q
             self.models_[source] = models
             self.samples_[source] = (oof, Yr)
+            cases[source] = case
             self.sample_counts_[source] = np.stack(
                 [np.bincount(Yr[:, j], minlength=n_values) for j in range(n_factors)]
             )
         self.n_factors_, self.n_values_ = n_factors, n_values
+        self.temperature_ = self._choose_temperature(cases, Y) if self.temperature == "auto" else self.temperature
         return self
+
+    def _choose_temperature(self, cases: dict[str, np.ndarray], Y: np.ndarray) -> float:
+        """The temperature whose posteriors, after every recording of each training case (out-of-fold outputs),
+        have the smallest log-loss of the case's true label."""
+        log_ratio = np.zeros((len(Y), self.n_factors_, self.n_values_))
+        for source, case in cases.items():
+            Q, _ = self.samples_[source]
+            np.add.at(log_ratio, case, np.log(Q / self.prior_[None]))
+        factors = np.arange(self.n_factors_)[None, :]
+        losses = []
+        for t in TEMPERATURES:
+            logp = np.log(self.prior_)[None] + t * log_ratio
+            logp -= np.logaddexp.reduce(logp, axis=-1, keepdims=True)
+            losses.append(-float(logp[np.arange(len(Y))[:, None], factors, Y].mean()))
+        self.temperature_losses_ = dict(zip(TEMPERATURES, losses))
+        return float(TEMPERATURES[int(np.argmin(losses))])
 
     def _fit_factor(self, rows, y, groups, n_values: int, j: int):
         """A calibrated classifier of one factor, and its out-of-fold calibrated probabilities on ``rows``."""
@@ -211,7 +236,7 @@ class EPBeliefModel(BaseEstimator):
 
     def update(self, posterior: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The posterior after one recording whose calibrated probabilities are ``q`` (``(L, K)``)."""
-        ratio = (np.clip(q, _EPS, 1.0) / self.prior_) ** self.temperature
+        ratio = (np.clip(q, _EPS, 1.0) / self.prior_) ** self.temperature_
         new = posterior * ratio
         return new / new.sum(axis=-1, keepdims=True)
 
@@ -234,7 +259,7 @@ class EPBeliefModel(BaseEstimator):
             Q, Y = self.samples_[source]
             counts = self.sample_counts_[source]
             factors = np.arange(self.n_factors_)[None, :]
-            cache[source] = ((Q / self.prior_[None]) ** self.temperature, Y,
+            cache[source] = ((Q / self.prior_[None]) ** self.temperature_, Y,
                              1.0 / np.maximum(counts[factors, Y], 1))
         return cache[source]
 

@@ -172,7 +172,7 @@ def evaluate_exploration(
 
     with threadpool_limits(1):
         results = _replay_folds(task, policies, data, folds, belief, max_actions, costs, max_cost, random_state)
-    episodes, base_pred, rows, y_true, obj, fitted = results
+    episodes, base_pred, rows, y_true, obj, fitted, temperatures = results
     y_true, obj = np.asarray(y_true), np.asarray(obj, dtype=object)
     n_sources = len(fitted.sources_)
     max_len = max(ep.n_actions for eps in episodes.values() for ep in eps)
@@ -215,6 +215,7 @@ def evaluate_exploration(
                          "max_cost": max_cost, "costs": None if costs is None else to_jsonable(costs)}, random_state)
     record.update(task=task.to_dict(), data=task.data, scoring=list(scoring), sources=list(fitted.sources_),
                   n_folds=len(folds), n_cases=len(y_true), n_objects=int(len(np.unique(obj))),
+                  belief_temperature_per_fold=temperatures,
                   protocol_name=type(protocol).__name__,
                   protocol_description=getattr(protocol, "protocol", type(protocol).__name__))
     results = ExplorationResults(pd.DataFrame(curve_rows), pd.DataFrame(final_rows), pd.DataFrame(base_rows),
@@ -229,9 +230,10 @@ def _replay_folds(task, policies, data, folds, belief, max_actions, costs, max_c
     y, groups = data.y, data.groups
     episodes: dict[str, list[Episode]] = {name: [] for name in policies}
     base_pred: dict[str, list] = {name: [] for name in BASELINES}
-    rows, y_true, obj = [], [], []
+    rows, y_true, obj, temperatures = [], [], [], []
     for k, (train, test) in enumerate(progress(folds, desc=f"explore {task.name}")):
         fitted = clone(belief).fit(take(data.X, train), y[train], groups[train])
+        temperatures.append(fitted.temperature_)
         X_test = take(data.X, test)
         env = ReplayEnv(X_test, y[test], belief=fitted, costs=costs, max_actions=max_actions, max_cost=max_cost,
                         evidence=_evidence(fitted, X_test))
@@ -247,7 +249,7 @@ def _replay_folds(task, policies, data, folds, belief, max_actions, costs, max_c
             base_pred[base].extend(list(dummy.predict(np.zeros((len(test), 1)))))
         y_true.extend(list(y[test]))
         obj.extend(list(groups[test]))
-    return episodes, base_pred, rows, y_true, obj, fitted
+    return episodes, base_pred, rows, y_true, obj, fitted, temperatures
 
 
 def _cost_to(ep: Episode, confidence: float) -> float | None:

@@ -6,7 +6,7 @@ __all__ = ["plot_exploration"]
 
 
 def plot_exploration(results, metric: str | None = None, *, ax=None):
-    """Pooled score (CI shaded) of every policy at every budget, its stopping point marked, chance and majority.
+    """Pooled score (CI shaded) of every policy at every budget, where it ended marked, chance and majority.
 
     Returns the matplotlib Figure (:func:`hapticlearn.plotting.save_figure` writes it).
     """
@@ -31,9 +31,7 @@ def plot_exploration(results, metric: str | None = None, *, ax=None):
     )
     axis = fig.axes[0]
     final = results.final[results.final["metric"] == metric]
-    stopping = final[final["stopped_early"] > 0]
-    if len(stopping):
-        axis.scatter(stopping["mean_actions"], stopping["value"], marker="*", s=120, color="k", zorder=5,
-                     label="with stopping rule (mean actions used)")
-        axis.legend(fontsize=7)
+    axis.scatter(final["mean_actions"], final["value"], marker="*", s=120, color="k", zorder=5,
+                 label="where each policy ended (mean actions used)")
+    axis.legend(fontsize=7)
     return fig

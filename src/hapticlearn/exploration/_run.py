@@ -24,6 +24,7 @@ import numpy as np
 
 from ..model_selection import ObjectGroupKFold
 from ..utils import logger, write_json
+from ._belief import EPBeliefModel
 from ._evaluate import ExplorationResults, evaluate_exploration
 from ._policies import FixedOrderPolicy, GreedyInfoGainPolicy, RandomPolicy
 
@@ -145,9 +146,13 @@ def goal_check(res: ExplorationResults, task: str) -> dict[str, Any]:
 
 def run_exploration(task: str, out_dir, *, data_home=None, fast: bool = False, seed: int = 0,
                     min_gain: float = 0.01, max_entropy: float = 0.2, overwrite: bool = False,
-                    n_boot: int = 500, data=None) -> dict[str, Any]:
+                    n_boot: int = 500, data=None, temperature: float | str = "auto") -> dict[str, Any]:
     """Evaluate :func:`make_policies` on ``task`` into ``out_dir``: results.json, episodes.csv, curve.png,
-    report.html. Returns the results record with the goal check."""
+    report.html. Returns the results record with the goal check.
+
+    ``temperature``: of the belief model (:class:`EPBeliefModel`; ``"auto"`` chooses it on each fold's training
+    objects).
+    """
     from ..plotting import save_figure
     from ..report import write_report
     from ._plot import plot_exploration
@@ -164,10 +169,13 @@ def run_exploration(task: str, out_dir, *, data_home=None, fast: bool = False, s
     protocol = spec.protocol(data, seed) if spec.protocol is not None else None
     policies = make_policies(spec.order, min_gain=min_gain, max_entropy=max_entropy)
     logger.info("explore %s: %d cases of %d objects", task, len(data.groups), len(np.unique(data.groups)))
-    res = evaluate_exploration(task, policies, data=data, protocol=protocol, random_state=seed, n_boot=n_boot)
+    belief = EPBeliefModel(temperature=temperature, random_state=seed)
+    res = evaluate_exploration(task, policies, data=data, protocol=protocol, belief=belief, random_state=seed,
+                               n_boot=n_boot)
     res.record["timings"] = {"load_s": round(t_load, 1), "evaluate_s": round(time.perf_counter() - t0 - t_load, 1)}
     res.record["goal"] = {"statement": spec.goal, **goal_check(res, task)}
-    res.record["thresholds"] = {"min_gain_bits_per_label": min_gain, "max_entropy_bits_per_label": max_entropy}
+    res.record["thresholds"] = {"min_gain_bits_per_label": min_gain, "max_entropy_bits_per_label": max_entropy,
+                                "temperature": temperature}
     res.save(out, overwrite=overwrite)
     metric = res.record["scoring"][0]
     fig = save_figure(plot_exploration(res, metric), out / "curve.png")

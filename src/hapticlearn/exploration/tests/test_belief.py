@@ -39,13 +39,13 @@ def test_informative_source_has_the_larger_expected_gain(toy):
 
 def test_update_is_bayes_rule_golden():
     belief = EPBeliefModel()
-    belief.prior_ = np.array([[0.5, 0.5]])
+    belief.prior_, belief.temperature_ = np.array([[0.5, 0.5]]), 1.0
     posterior = np.array([[0.5, 0.5]])
     new = belief.update(posterior, np.array([[0.8, 0.2]]))
     np.testing.assert_allclose(new, [[0.8, 0.2]])
     again = belief.update(new, np.array([[0.8, 0.2]]))  # two independent 4:1 votes: 16:1
     np.testing.assert_allclose(again, [[16 / 17, 1 / 17]])
-    belief.temperature = 0.5  # tempered evidence: sqrt(4) = 2:1
+    belief.temperature_ = 0.5  # tempered evidence: sqrt(4) = 2:1
     np.testing.assert_allclose(belief.update(posterior, np.array([[0.8, 0.2]])), [[2 / 3, 1 / 3]])
 
 
@@ -54,7 +54,7 @@ def test_update_is_bayes_rule_golden():
                                                                           max_size=3))
 def test_update_stays_a_distribution(p, q):
     belief = EPBeliefModel()
-    belief.prior_ = np.full((1, 3), 1 / 3)
+    belief.prior_, belief.temperature_ = np.full((1, 3), 1 / 3), 1.0
     post = np.asarray(p)[None] / np.sum(p)
     new = belief.update(post, np.asarray(q)[None] / np.sum(q))
     assert np.all(new >= 0) and np.isclose(new.sum(), 1.0)
@@ -88,3 +88,13 @@ def test_bad_inputs_are_named(toy):
     belief = EPBeliefModel().fit(toy.X, toy.y, toy.groups)
     with pytest.raises(KeyError, match="unknown source 'tap'"):
         belief.observe("tap", np.zeros((1, 3)))
+
+
+def test_auto_temperature_is_chosen_on_training_cases(toy):
+    from hapticlearn.exploration._belief import TEMPERATURES
+
+    belief = EPBeliefModel(temperature="auto").fit(toy.X, toy.y, toy.groups)
+    losses = belief.temperature_losses_
+    assert set(losses) == set(TEMPERATURES)
+    assert belief.temperature_ == min(losses, key=losses.get)
+    assert EPBeliefModel().fit(toy.X, toy.y, toy.groups).temperature_ == 1.0
