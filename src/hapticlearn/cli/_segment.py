@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ._util import Overwrite, console, fail
+from ._util import Compression, CompressionOpt, Overwrite, compression_filter, console, fail
 
 
 def _parse_labels(text: str) -> dict[int, str]:
@@ -58,6 +58,7 @@ def register(app: typer.Typer) -> None:
         n_sigmas: Annotated[float, typer.Option(help="Learned threshold: robust SDs of the reference.")] = 5.0,
         as_json: Annotated[bool, typer.Option("--json", help="Print the episode table as JSON.")] = False,
         overwrite: Overwrite = False,
+        compression: CompressionOpt = Compression.default,
     ) -> None:
         """Cut continuous recordings into contact episodes (threshold with hysteresis) or EPs (label stream)."""
         from ..io import read_trialset
@@ -95,7 +96,7 @@ def register(app: typer.Typer) -> None:
         if not len(episodes):
             fail(f"{src}: no episode in {len(recordings)} recordings (threshold {seg.threshold_}); nothing written")
         try:
-            episodes.save(out, overwrite=overwrite)
+            episodes.save(out, overwrite=overwrite, compression=compression_filter(compression))
         except (ValueError, FileExistsError, OSError) as err:
             fail(str(err))
         if as_json:
