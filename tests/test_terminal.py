@@ -27,7 +27,7 @@ from hapticlearn.cli._util import headline_table, print_results, results_rows
 from hapticlearn.evaluation import Evaluation, Task, TaskData
 from hapticlearn.model_selection import LeaveOneObjectOut
 from hapticlearn.utils import _logging
-from hapticlearn.utils._logging import logger, progress, progress_bar, set_log_level, status
+from hapticlearn.utils._logging import logger, progress, progress_bar, set_log_level, status, stop_bars
 
 pty = pytest.importorskip("pty", reason="pseudo-terminals are POSIX only")
 runner = CliRunner()
@@ -116,6 +116,26 @@ def test_bars_nest_on_one_display(monkeypatch):
         for _ in range(3):
             advance()
     assert "training epochs" in screen.getvalue() and "3/3 100%" in screen.getvalue()
+
+    def doomed():
+        folds = progress(range(5), desc="doomed")  # held by a local: the traceback's frame keeps it open
+        for i in folds:
+            if i == 2:
+                raise ValueError("trial 2 is bad")
+
+    try:
+        doomed()
+    except ValueError as err:
+        kept = err  # its traceback keeps the loop's generator, and so its bar, alive
+        assert _logging._live is not None
+        stop_bars()  # what fail() does before the error message
+    assert _logging._live is None
+    with progress_bar("after the error", total=1) as advance:
+        del kept  # the old generator closes now, while a new bar is up: it must leave the new one alone
+        assert _logging._live is not None
+        advance()
+    assert _logging._live is None and "after the error" in screen.getvalue()
+
     monkeypatch.setattr(sys, "stderr", io.StringIO())
     with progress_bar("hidden", total=2) as advance:
         advance()

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 import typer
 from rich.console import Console
 
-from ..utils._logging import stderr_console
+from ..utils._logging import stderr_console, stop_bars
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -76,6 +76,7 @@ def debug_enabled() -> bool:
 
 def fail(message: str) -> NoReturn:
     """Print ``message`` to stderr and exit with code 1."""
+    stop_bars()  # the error on a clean line, not under a bar whose loop raised
     err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
     raise typer.Exit(code=1)
 

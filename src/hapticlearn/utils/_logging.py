@@ -13,6 +13,7 @@ to the bar already on screen instead of fighting it for the terminal.
 
 from __future__ import annotations
 
+import atexit
 import logging
 import os
 import sys
@@ -24,7 +25,7 @@ if TYPE_CHECKING:
     from rich.console import Console
     from rich.progress import Progress
 
-__all__ = ["logger", "progress", "progress_bar", "set_log_level", "status"]
+__all__ = ["logger", "progress", "progress_bar", "set_log_level", "status", "stop_bars"]
 
 T = TypeVar("T")
 
@@ -121,6 +122,7 @@ def _task(desc: str, total: float | None) -> Iterator[Any]:
         columns = (SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), _counts(), TimeElapsedColumn())
         _live = Progress(*columns, console=stderr_console(), transient=True)
         _live.start()
+        atexit.register(stop_bars)  # never leave a hidden cursor behind, whatever happens (once per bar)
     bar = _live
     task = bar.add_task(desc, total=total)
     try:
@@ -128,9 +130,20 @@ def _task(desc: str, total: float | None) -> Iterator[Any]:
     finally:
         if own:
             bar.stop()
-            _live = None
-        else:
+            atexit.unregister(stop_bars)
+            if _live is bar:  # an error may have cleared it already (stop_bars) and a new bar begun
+                _live = None
+        elif task in bar.task_ids:
             bar.remove_task(task)
+
+
+def stop_bars() -> None:
+    """Take any progress display off the screen now (before an error message: a loop that raised may not have
+    closed its bar yet, its generator being kept alive by the traceback)."""
+    global _live
+    if _live is not None:
+        _live.stop()
+        _live = None
 
 
 def progress(iterable: Iterable[T], *, desc: str, total: int | None = None, verbose: bool | None = None) -> Iterator[T]:
