@@ -7,7 +7,7 @@ kept in ``epochs.metadata`` (``n_samples/<modality>``, ``-1`` where a trial lack
 ``trial_id``, ``object_id`` and the trial metadata. MNE stores data in SI units: values are scaled
 by :data:`MNE_UNITS` (``mm`` → m × 1e-3, ``deg`` → rad × π/180, ``mA`` → A × 1e-3 …); dimensionless
 units (``counts``, ``a.u.``, unknown) are kept as they are with ``FIFF_UNIT_NONE``. The original unit
-strings, sensors and modality order travel as JSON in ``info["description"]``, so
+strings, sensors, modality and trial order travel as JSON in ``info["description"]``, so
 :func:`from_mne` gives the same signals back: bit for bit for SI and dimensionless units, within
 one rounding (relative 1e-15) for scaled ones. What MNE cannot hold: images, the object and
 multi-label tables (pass them to :func:`from_mne`) and provenance.
@@ -73,7 +73,7 @@ def to_mne(
     *,
     eps: str | Sequence[str] | None = None,
     modalities: str | Sequence[str] | None = None,
-    ch_type: str = "misc",
+    ch_type: str | Mapping[str, str] = "misc",
 ) -> dict[tuple[str, float], Any]:
     """One ``mne.EpochsArray`` per (EP, sampling rate), keyed ``(ep, sfreq)``; one epoch per trial with that EP.
 
@@ -81,8 +81,9 @@ def to_mne(
     ----------
     eps, modalities : str or list of str, optional
         What to export (default: everything).
-    ch_type : str
-        MNE channel type of every channel (``"misc"``: tactile channels have no MNE type of their own).
+    ch_type : str or mapping of modality to str
+        MNE channel type of every channel, or per modality (default and missing modalities: ``"misc"``;
+        tactile channels have no MNE type of their own).
     """
     mne = _mne()
     eps = [eps] if isinstance(eps, str) else list(eps) if eps is not None else trials.eps
@@ -124,13 +125,16 @@ def to_mne(
                             else values
                     lengths[m].append(sig.n_samples if sig is not None else -1)
                     row += s.n_channels
-            info = mne.create_info(ch_names, sfreq, ch_types=ch_type, verbose=False)
+            types = [ch_type.get(m, "misc") if isinstance(ch_type, Mapping) else ch_type
+                     for m, sig in layout.items() for _ in sig.ch_names]
+            info = mne.create_info(ch_names, sfreq, ch_types=types, verbose=False)
             with info._unlock():
                 for ch, unit in zip(info["chs"], [u for s in layout.values() for u in s.units]):
                     ch["unit"] = _fiff(unit)[0]
                 info["description"] = json.dumps({
                     "format": _TAG,
                     "ep": ep,
+                    "trial_order": [str(t) for t in trials.trial_ids],
                     "modalities": {m: {"ch_names": list(s.ch_names), "units": list(s.units), "sensor": s.sensor}
                                    for m, s in layout.items()},
                 })
@@ -144,14 +148,14 @@ def to_mne(
     return out
 
 
-def _layout_of(epochs: Any, ep: str | None) -> tuple[str, dict[str, dict]]:
-    """The EP and per-modality layout recorded by :func:`to_mne`, or one inferred from foreign Epochs."""
+def _layout_of(epochs: Any, ep: str | None) -> tuple[str, dict[str, dict], list[str]]:
+    """The EP, per-modality layout and trial order recorded by :func:`to_mne`, or inferred from foreign Epochs."""
     try:
         desc = json.loads(epochs.info["description"] or "")
     except (TypeError, ValueError):
         desc = None
     if isinstance(desc, dict) and desc.get("format") == _TAG:
-        return desc["ep"], desc["modalities"]
+        return desc["ep"], desc["modalities"], desc.get("trial_order", [])
     from mne.io.constants import FIFF
 
     names = {int(getattr(FIFF, k)): k for k in _FIFF_TO_UNIT}
@@ -161,7 +165,7 @@ def _layout_of(epochs: Any, ep: str | None) -> tuple[str, dict[str, dict]]:
         entry = layout.setdefault(mod, {"ch_names": [], "units": [], "sensor": ""})
         entry["ch_names"].append(name)
         entry["units"].append(_FIFF_TO_UNIT.get(names.get(int(ch["unit"]), ""), ""))
-    return ep or "epochs", layout
+    return ep or "epochs", layout, []
 
 
 def from_mne(
@@ -188,8 +192,11 @@ def from_mne(
     if not items:
         raise ValueError("from_mne: no Epochs given")
     per_trial: dict[str, dict[str, Any]] = {}
+    order: dict[str, int] = {}
     for epo in items:
-        ep_name, layout = _layout_of(epo, ep)
+        ep_name, layout, trial_order = _layout_of(epo, ep)
+        for tid in trial_order:
+            order.setdefault(tid, len(order))
         data = epo.get_data(copy=False)
         meta = epo.metadata if epo.metadata is not None else pd.DataFrame(index=range(len(epo)))
         sfreq = float(epo.info["sfreq"])
@@ -212,6 +219,7 @@ def from_mne(
                 start += n_ch
             entry["meta"].update({c: v for c, v in row.items() if not c.startswith("n_samples/")
                                   and not (np.isscalar(v) and pd.isna(v))})
-    trials = [Trial(e["signals"], trial_id=tid, object_id=e["object_id"], meta=e["meta"])
-              for tid, e in per_trial.items()]
+    ids = sorted(per_trial, key=lambda tid: order.get(tid, len(order)))  # the TrialSet's order (stable otherwise)
+    trials = [Trial(per_trial[tid]["signals"], trial_id=tid, object_id=per_trial[tid]["object_id"],
+                    meta=per_trial[tid]["meta"]) for tid in ids]
     return TrialSet(trials, objects=objects, multilabels=multilabels, provenance=provenance)

@@ -131,3 +131,16 @@ def test_real_hold_trials_to_mne(shared_datasets):
         assert b.signals["hold"] == {m: t.signal("hold", m) for m in ("biotac0", "biotac0_pac", "gripper")}
     acrylic = back[back.trial_ids == "acrylic_211_01"][0]
     assert acrylic.signal("hold", "biotac0").data[0].sum() == 1196537
+
+
+def test_trial_order_survives_when_a_trial_lacks_the_first_ep_and_channel_types_per_modality():
+    late = Trial({"slide": {"m": Signal([[1.0, 2.0]], 10.0, ["x"])}}, trial_id="first", object_id="o")
+    both = Trial({"tap": {"m": Signal([[3.0]], 10.0, ["x"])}, "slide": {"m": Signal([[4.0]], 10.0, ["x"])}},
+                 trial_id="second", object_id="o")
+    ts = TrialSet([late, both])
+    out = ts.to_mne(ch_type={"m": "bio"})
+    assert list(out) == [("slide", 10.0), ("tap", 10.0)]
+    assert out[("tap", 10.0)].get_channel_types() == ["bio"]
+    back = from_mne(out)
+    assert back.trial_ids.tolist() == ["first", "second"]
+    assert back == ts
