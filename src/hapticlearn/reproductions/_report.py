@@ -34,12 +34,14 @@ def _folders(out: Path) -> list[Path]:
 
 
 def write_reproduction_report(out_dir: str | os.PathLike, *, name: str, paper: str, published: Any = None,
-                              n_boot: int = 1000, seed: int = 0) -> Path | None:
+                              n_boot: int = 200, seed: int = 0) -> Path | None:
     """Write ``report.html`` into every Results folder under ``out_dir`` and, with several, a combined one at
     ``out_dir``; returns the top page (None where the run saved no Results).
 
     The headline of each page has the chance and majority baselines, the CI over test objects and, where the
-    paper gives one, the published figure; the Results' warnings are on every page.
+    paper gives one, the published figure; the Results' warnings are on every page. ``n_boot`` resamples (200 by
+    default: a report's CI, said on the page; the reproduction's own JSON keeps its own) keep the pages quick to
+    write after a long run.
     """
     from ..evaluation import Results
     from ..evaluation._report import results_figures, write_results_report
@@ -75,8 +77,8 @@ def write_reproduction_report(out_dir: str | os.PathLike, *, name: str, paper: s
     return write_report(
         out, title=f"{name}: {paper}", headline=head, warnings=warnings,
         figures=[*((p.stem.replace("_", " "), p) for p in extra), *figures],
-        headline_note="value: mean over folds; CI: 95 % bootstrap over test objects; each Results folder's own "
-                      "report.html has its fold tables, split manifest and confusion matrices.",
+        headline_note=f"value: mean over folds; CI: 95 % bootstrap over test objects ({n_boot} resamples); each "
+                      "Results folder's own report.html has its fold tables, split manifest and confusion matrices.",
         notes=[f"Reproduction {name} of {paper}.", "Per-folder reports: "
                + ", ".join(p.relative_to(out).as_posix() for p in pages) + "."],
         data=data_kinds.pop() if len(data_kinds) == 1 else None,
