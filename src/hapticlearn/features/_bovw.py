@@ -13,6 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..preprocessing._image_input import collect_images, to_uint8
 from ..preprocessing._images import _cv2, rgb_to_grey
+from ..utils._logging import progress
 
 __all__ = ["BagOfVisualWords", "keypoint_descriptors", "word_histograms"]
 
@@ -139,7 +140,8 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         """One descriptor array per image: computed, or checked when ``descriptor="precomputed"``."""
         if self.descriptor != "precomputed":
             images = collect_images(X, self.image, what=what)
-            return [keypoint_descriptors(img, self.descriptor, self.max_keypoints) for img in images]
+            return [keypoint_descriptors(img, self.descriptor, self.max_keypoints)
+                    for img in progress(images, desc=f"{self.descriptor.upper()} keypoints of the images")]
         sets = [np.asarray(d, dtype=np.float32) for d in X]
         for i, d in enumerate(sets):
             if d.ndim != 2 or d.shape[1] != sets[0].shape[1]:
