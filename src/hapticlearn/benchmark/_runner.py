@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from ..evaluation import BASELINES, Evaluation, Results, get_task
@@ -201,7 +202,7 @@ def run_benchmark(
             f["family"] = f["pipeline"].map(families)
             f["cpu_s"], f["wall_s"] = timings[task.name][name]["cpu_s"], timings[task.name][name]["wall_s"]
             frames.append(f)
-        summaries[task.name] = {n: r.summary() for n, r in task_results.items()}  # CIs: computed once
+        summaries[task.name] = {n: _summary(r, task.metric) for n, r in task_results.items()}  # CIs: once
         _write_csv(pd.concat(summaries[task.name].values(), ignore_index=True), folder / "summary.csv")
         all_results[task.name] = task_results
     frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(EXTRA_COLUMNS))
@@ -217,6 +218,16 @@ def run_benchmark(
 
     write_leaderboard(bench, out)
     return bench
+
+
+def _summary(results: Results, metric: str, n_boot: int = 1000) -> pd.DataFrame:
+    """``Results.summary`` with its bootstrap CI over test objects on the headline rows (``metric``, all labels)
+    only: the per-label CIs of 24 adjectives x 3 metrics took longer than the models on a loaded machine."""
+    out = results.summary(ci=False)
+    out["ci_low"], out["ci_high"] = np.nan, np.nan
+    for i in out.index[(out["metric"] == metric) & (out["label"] == "")]:
+        out.loc[i, ["ci_low", "ci_high"]] = results._ci(out.at[i, "pipeline"], metric, "", n_boot, 0.95, 0)
+    return out
 
 
 def _write_csv(frame: pd.DataFrame, path: Path) -> None:
