@@ -10,8 +10,9 @@ object table and each multi-label table are ``DynamicTable`` objects in the proc
 Channel names, units, the rate and the sensor of each series are JSON in its ``description`` (a
 ``TimeSeries`` has one ``unit`` field: the common unit, or ``"mixed"``). Provenance is JSON in
 ``notes``. :func:`from_nwb` gives back an equal TrialSet (values bit for bit, names, units, rates, EP
-order and boundaries, ids, metadata with types, object and multi-label tables). Not held: trial and
-object images. A modality must have one rate and one channel layout in the whole set.
+order and boundaries, ids, metadata with types, object and multi-label tables, trial and object
+images as ``Images`` containers in the same module: ``(H, W)``, ``(H, W, 3)`` or ``(H, W, 4)``, any
+dtype). A modality must have one rate and one channel layout in the whole set.
 """
 
 from __future__ import annotations
@@ -82,6 +83,22 @@ def _frame(table: Any) -> pd.DataFrame:
         else:
             data[col] = pd.Series(np.asarray(values).astype(kind), index=index)
     return pd.DataFrame(data, index=index)
+
+
+def _images(name: str, description: dict, images: dict[str, np.ndarray], where: str) -> Any:
+    """An ``Images`` container of ``images`` (names, order and ``description`` as JSON in its description)."""
+    from pynwb.base import Images
+    from pynwb.image import GrayscaleImage, RGBAImage, RGBImage
+
+    kinds = {3: RGBImage, 4: RGBAImage}
+    items = []
+    for key, img in images.items():
+        img = np.asarray(img)
+        kind = GrayscaleImage if img.ndim == 2 else kinds.get(img.shape[2])
+        if kind is None:
+            raise ValueError(f"{where}, image {key!r}: NWB holds (H, W), (H, W, 3) or (H, W, 4), got {img.shape}")
+        items.append(kind(name=key, data=img))
+    return Images(name=name, description=json.dumps({**description, "names": list(images)}), images=items)
 
 
 def to_nwb(
@@ -184,6 +201,13 @@ def to_nwb(
     module.add(_table("objects", "one row per object: single-label properties", trials.objects))
     for task, table in trials.multilabels.items():
         module.add(_table(f"multilabel_{task}", f"multi-label task {task!r}: 0/1 per object and label", table))
+    for i, t in enumerate(trials):
+        if t.images:
+            images = {k: t.image(k) for k in t.images}
+            module.add(_images(f"trial_images_{i:07d}", {"trial_id": t.trial_id}, images, f"trial {t.trial_id!r}"))
+    for k, (obj, views) in enumerate(trials.object_images.items()):
+        images = {v: trials.object_image(obj, v) for v in views}
+        module.add(_images(f"object_images_{k:07d}", {"object_id": obj}, images, f"object {obj!r}"))
     if fname is None:
         return nwb
     fd, tmp = tempfile.mkstemp(dir=fname.parent, prefix=f".{fname.name}.", suffix=".tmp.nwb")
@@ -221,13 +245,25 @@ def _read(nwb: Any) -> TrialSet:
                 np.empty((len(spec["ch_names"]), 0))
             mods[name] = Signal(np.ascontiguousarray(block, dtype=float), spec["sfreq"], spec["ch_names"],
                                 spec["units"], spec["sensor"])
-    trials = [Trial(signals[str(r.trial_id)], trial_id=str(r.trial_id), object_id=str(r.object),
-                    meta=json.loads(r.meta)) for r in trial_rows.itertuples()]
     module = nwb.processing["hapticlearn"]
+    trial_images: dict[str, dict[str, np.ndarray]] = {}
+    object_images: dict[str, dict[str, np.ndarray]] = {}
+    for name in module.data_interfaces:
+        if name.startswith(("trial_images_", "object_images_")):
+            container = module[name]
+            desc = json.loads(container.description)
+            arrays = {k: np.asarray(container.images[k].data[:]) for k in desc["names"]}
+            if name.startswith("trial_images_"):
+                trial_images[desc["trial_id"]] = arrays
+            else:
+                object_images[desc["object_id"]] = arrays
+    trials = [Trial(signals[str(r.trial_id)], trial_id=str(r.trial_id), object_id=str(r.object),
+                    images=trial_images.get(str(r.trial_id)), meta=json.loads(r.meta)) for r in trial_rows.itertuples()]
     objects = _frame(module["objects"])
     multilabels = {name[len("multilabel_"):]: _frame(module[name]).astype(np.int8)
                    for name in module.data_interfaces if name.startswith("multilabel_")}
-    return TrialSet(trials, objects=objects, multilabels=multilabels, provenance=notes["provenance"])
+    return TrialSet(trials, objects=objects, multilabels=multilabels, object_images=object_images,
+                    provenance=notes["provenance"])
 
 
 def from_nwb(source: str | os.PathLike | Any) -> TrialSet:

@@ -22,7 +22,12 @@ def labelled() -> TrialSet:
     adjectives = pd.DataFrame({"soft": [1, 0, 0], "cool": [0, 1, 1]}, index=objects.index)
     trials = [Trial(t.signals, trial_id=t.trial_id, object_id=t.object_id,
                     meta={**t.meta, "score": 0.5 * i, "ok": i % 2 == 0}) for i, t in enumerate(demo)]
-    return TrialSet(trials, objects=objects, multilabels={"adjectives": adjectives},
+    rng = np.random.default_rng(0)
+    trials[0] = Trial(trials[0].signals, trial_id=trials[0].trial_id, object_id=trials[0].object_id,
+                      meta=trials[0].meta, images={"gel": rng.integers(0, 255, (5, 4, 3), dtype=np.uint8),
+                                                   "depth": rng.normal(size=(3, 2)).astype(np.float32)})
+    photos = {objects.index[2]: {"top": rng.integers(0, 255, (6, 6, 4), dtype=np.uint8)}}
+    return TrialSet(trials, objects=objects, multilabels={"adjectives": adjectives}, object_images=photos,
                     provenance={"source": "hapticlearn.sim.make_demo_trials", "licence": "CC0"})
 
 
@@ -42,7 +47,8 @@ def test_layout_time_series_intervals_and_tables(labelled):
                                                                                  ("biotac0_pac", 0, 6600)]
     assert len(nwb.trials) == 6 and nwb.trials["trial_id"][0] == "foam_00_t00"
     module = nwb.processing["hapticlearn"]
-    assert sorted(module.data_interfaces) == ["multilabel_adjectives", "objects"]
+    assert sorted(module.data_interfaces) == ["multilabel_adjectives", "object_images_0000000", "objects",
+                                              "trial_images_0000000"]
     np.testing.assert_array_equal(dc.data[200:500].T, labelled[0].signal("slide", "biotac0").data)
 
 
@@ -51,6 +57,9 @@ def test_round_trip_in_memory_is_exact(labelled):
     assert back == labelled
     assert back.objects.equals(labelled.objects) and pd.isna(back.objects["material"].iloc[1])
     assert [type(v) for v in back[1].meta.values()] == [type(v) for v in labelled[1].meta.values()]
+    assert list(back[0].images) == ["gel", "depth"] and back[0].image("depth").dtype == np.float32
+    np.testing.assert_array_equal(back.object_image(labelled.objects.index[2], "top"),
+                                  labelled.object_image(labelled.objects.index[2], "top"))
 
 
 def test_round_trip_on_disk_is_exact_atomic_and_never_overwrites(labelled, tmp_path):
@@ -68,14 +77,16 @@ def test_round_trip_on_disk_is_exact_atomic_and_never_overwrites(labelled, tmp_p
 def test_ragged_sets_and_what_nwb_cannot_hold(tmp_path):
     t0 = Trial({"tap": {"f": Signal([[1.0, 2.0, 3.0]], 10.0, ["Fz"], ["N"]),
                         "g": Signal([[0.1, 0.2], [0.3, 0.4]], 10.0, ["x", "y"], ["m", "m/s"])}},
-               trial_id="a", object_id="o1", images={"photo": np.zeros((2, 2), dtype=np.uint8)})
+               trial_id="a", object_id="o1", images={"photo": np.zeros((2, 2, 2), dtype=np.uint8)})
     t1 = Trial({"press": {"g": Signal([[5.0], [6.0]], 10.0, ["x", "y"], ["m", "m/s"])},
                 "tap": {"f": Signal([[7.0]], 10.0, ["Fz"], ["N"])}}, trial_id="b", object_id="o2")
     ts = TrialSet([t0, t1])
+    with pytest.raises(ValueError, match=r"trial 'a', image 'photo': NWB holds .* got \(2, 2, 2\)"):
+        ts.to_nwb()
+    ts = TrialSet([Trial(t0.signals, trial_id="a", object_id="o1"), t1])
     back = from_nwb(ts.to_nwb())
     assert back[1].eps == ["press", "tap"] and back[0].modalities("tap") == ["f", "g"]
     assert back.trial_ids.tolist() == ["a", "b"]
-    assert back[0].images == {}  # images are not carried
     assert back[0].signals == t0.signals and back[1] == t1
     assert ts.to_nwb().acquisition["g"].unit == "mixed"
     other = TrialSet([t1, Trial({"tap": {"f": Signal([[1.0]], 20.0, ["Fz"], ["N"])}}, trial_id="c", object_id="o")])
