@@ -231,8 +231,13 @@ class EPBeliefModel(BaseEstimator):
             if model is None:
                 out[:, j] = self.prior_[j]
             else:
-                out[:, j] = self._expand(model.predict_proba(rows), model.classes_, self.n_values_)
+                proba = _linear_sigmoid_proba(model, rows) if self._fast_path() else model.predict_proba(rows)
+                out[:, j] = self._expand(proba, model.classes_, self.n_values_)
         return out
+
+    def _fast_path(self) -> bool:
+        """The default logistic regression with Platt scaling: predicted with numpy alone (a live step stays fast)."""
+        return self.estimator is None and self.method == "sigmoid"
 
     def update(self, posterior: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The posterior after one recording whose calibrated probabilities are ``q`` (``(L, K)``)."""
@@ -275,3 +280,26 @@ class EPBeliefModel(BaseEstimator):
             hit = np.flatnonzero(self.classes_ == y)
             return hit[:1] if hit.size else np.array([-1])
         return np.asarray(y, dtype=int)
+
+
+def _linear_sigmoid_proba(model: CalibratedClassifierCV, rows: np.ndarray) -> np.ndarray:
+    """``model.predict_proba(rows)`` for a linear model with sigmoid calibrators, without scikit-learn's per-call
+    validation (the same arithmetic as ``_CalibratedClassifier.predict_proba``, averaged over the folds)."""
+    n_classes = len(model.classes_)
+    total = np.zeros((len(rows), n_classes))
+    for calibrated in model.calibrated_classifiers_:
+        est = calibrated.estimator
+        decision = rows @ est.coef_.T + est.intercept_
+        proba = np.zeros((len(rows), n_classes))
+        columns = np.searchsorted(model.classes_, est.classes_)
+        if n_classes == 2:
+            cal = calibrated.calibrators[0]
+            proba[:, 1] = 1.0 / (1.0 + np.exp(cal.a_ * decision[:, 0] + cal.b_))
+            proba[:, 0] = 1.0 - proba[:, 1]
+        else:
+            for k, (col, cal) in enumerate(zip(columns, calibrated.calibrators)):
+                proba[:, col] = 1.0 / (1.0 + np.exp(cal.a_ * decision[:, k] + cal.b_))
+            denominator = proba.sum(axis=1, keepdims=True)
+            proba = np.divide(proba, denominator, out=np.full_like(proba, 1 / n_classes), where=denominator != 0)
+        total += proba
+    return total / len(model.calibrated_classifiers_)

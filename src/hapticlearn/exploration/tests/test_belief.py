@@ -98,3 +98,14 @@ def test_auto_temperature_is_chosen_on_training_cases(toy):
     assert set(losses) == set(TEMPERATURES)
     assert belief.temperature_ == min(losses, key=losses.get)
     assert EPBeliefModel().fit(toy.X, toy.y, toy.groups).temperature_ == 1.0
+
+
+def test_fast_prediction_equals_scikit_learns(toy):
+    from hapticlearn.exploration._belief import _linear_sigmoid_proba
+
+    y2 = np.stack([(toy.y == "c0"), (toy.y != "c2")], axis=1).astype(int)
+    for y in (toy.y, y2):
+        belief = EPBeliefModel().fit(toy.X, y, toy.groups)
+        rows = belief.scalers_["weak"].transform(toy.X["weak"][:, 0])
+        for model in belief.models_["weak"]:
+            np.testing.assert_allclose(_linear_sigmoid_proba(model, rows), model.predict_proba(rows), atol=1e-10)
