@@ -47,6 +47,7 @@ def register(app: typer.Typer) -> None:
         reference_duration: Annotated[
             float, typer.Option(help="Seconds at the start used by --reference start and the learned threshold.")
         ] = 0.2,
+        direction: Annotated[str, typer.Option(help="'rise' (PDC, force) or 'fall' (electrodes) on contact.")] = "rise",
         modality: Annotated[str, typer.Option(help="Modality that decides the cuts.")] = "biotac0",
         channel: Annotated[str, typer.Option(help="Channel that decides the cuts.")] = "PDC",
         ep: Annotated[str | None, typer.Option(help="EP holding the recording (default: the only one).")] = None,
@@ -81,6 +82,7 @@ def register(app: typer.Typer) -> None:
             release=release,
             reference=_parse_reference(reference),
             reference_duration=reference_duration,
+            direction=direction,
             n_sigmas=n_sigmas,
             labels=_parse_labels(labels) if labels else None,
             baseline=baseline,

@@ -117,6 +117,9 @@ class ContactSegmenter(TransformerMixin, BaseEstimator):
         seconds (a recording must start out of contact), or a fixed level (a sensor's known rest value).
     reference_duration : float, default=0.2
         Seconds at the start of a recording used by ``reference="start"`` and by the learned threshold.
+    direction : {"rise", "fall"}, default="rise"
+        Whether contact moves the channel up (PDC, force) or down (BioTac electrode impedances):
+        ``"fall"`` measures ``threshold`` and ``release`` below the reference.
     n_sigmas : float, default=5.0
     labels : mapping of int to str, optional
         ``method="labels"``: code -> EP name; runs of other codes (idle, transitions) are not EPs.
@@ -159,6 +162,7 @@ class ContactSegmenter(TransformerMixin, BaseEstimator):
         "release": [Interval(Real, None, None, closed="neither"), None],
         "reference": [StrOptions({"start"}), Real],
         "reference_duration": [Interval(Real, 0, None, closed="neither")],
+        "direction": [StrOptions({"rise", "fall"})],
         "n_sigmas": [Interval(Real, 0, None, closed="neither")],
         "labels": [Mapping, None],
         "baseline": [Interval(Real, 0, None, closed="left")],
@@ -178,6 +182,7 @@ class ContactSegmenter(TransformerMixin, BaseEstimator):
         release=None,
         reference="start",
         reference_duration=0.2,
+        direction="rise",
         n_sigmas=5.0,
         labels=None,
         baseline=0.5,
@@ -193,6 +198,7 @@ class ContactSegmenter(TransformerMixin, BaseEstimator):
         self.release = release
         self.reference = reference
         self.reference_duration = reference_duration
+        self.direction = direction
         self.n_sigmas = n_sigmas
         self.labels = labels
         self.baseline = baseline
@@ -269,7 +275,8 @@ class ContactSegmenter(TransformerMixin, BaseEstimator):
             level = float(np.median(self._reference_window(x, sfreq))) if self.reference == "start" else float(
                 self.reference
             )
-            runs = [(self.contact_ep, a, b) for a, b in hysteresis_runs(x - level, self.threshold_, self.release_)]
+            rise = x - level if self.direction == "rise" else level - x
+            runs = [(self.contact_ep, a, b) for a, b in hysteresis_runs(rise, self.threshold_, self.release_)]
         else:
             codes = np.rint(x).astype(np.int64)
             if not np.array_equal(codes, x):

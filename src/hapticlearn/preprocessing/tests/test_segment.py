@@ -254,3 +254,14 @@ def test_cli_mirrors_the_python_api_and_refuses_to_overwrite(tmp_path):
     labels = runner.invoke(app, ["segment", str(src), str(tmp_path / "y.h5"), "--labels", "1squeeze"])
     assert labels.exit_code == 1 and "is not CODE=EP" in labels.output
     assert not (tmp_path / "x.h5").exists() and not (tmp_path / "y.h5").exists()
+
+
+def test_falling_channels_such_as_electrodes():
+    e1 = np.full(300, 3000.0)
+    e1[100:220] -= 200  # impedance drops while in contact
+    trial = Trial({"log": {"biotac0": Signal(np.vstack([np.zeros(300), e1]), 100.0, ["PDC", "E1"])}},
+                  trial_id="r0", object_id="cork")
+    ts = TrialSet([trial])
+    seg = ContactSegmenter(channel="E1", direction="fall", threshold=100.0).fit(ts)
+    assert seg.segments(ts)[["onset_sample", "offset_sample"]].values.tolist() == [[100, 220]]
+    assert ContactSegmenter(channel="E1", threshold=100.0).fit(ts).segments(ts).empty  # it never rises
