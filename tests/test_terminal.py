@@ -227,7 +227,7 @@ def test_help_imports_nothing_heavy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60).stdout
     loaded = set(out.split("MODULES", 1)[1].split())
     assert "typer" in loaded
-    assert not loaded & {"pandas", "sklearn", "torch", "h5py", "scipy", "matplotlib", "numpy"}
+    assert not loaded & {"pandas", "sklearn", "torch", "h5py", "scipy", "matplotlib", "numpy", "rich"}
 
 
 def test_choices_are_real_choices_and_complete_in_the_shell():

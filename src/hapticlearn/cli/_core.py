@@ -7,10 +7,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from ..utils._logging import set_log_level
-from ._util import AsJson, Overwrite, console, fail, headline_table, print_json, set_debug
+from ._util import AsJson, Overwrite, console, fail, headline_table, new_table, print_json, set_debug
 
 
 class LogLevel(str, Enum):
@@ -67,7 +66,7 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(info)
             return
-        table = Table(title=f"hapticlearn {info['hapticlearn']} on Python {info['python']}")
+        table = new_table(title=f"hapticlearn {info['hapticlearn']} on Python {info['python']}")
         table.add_column("extra")
         table.add_column("package")
         table.add_column("version")
@@ -96,7 +95,7 @@ def register(app: typer.Typer) -> None:
             return
         console.print(f"[bold]{file}[/]: {info['n_trials']} trials of {info['n_objects']} objects")
         console.print(f"EPs: {', '.join(info['eps'])}")
-        table = Table("modality", "sfreq (Hz)", "channels", "EPs")
+        table = new_table("modality", "sfreq (Hz)", "channels", "EPs")
         for mod, m in info["modalities"].items():
             table.add_row(mod, f"{m['sfreq']:g}", str(m["n_channels"]), ", ".join(m["eps"]))
         console.print(table)
@@ -124,7 +123,7 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(report)
             return
-        table = Table(title=f"Task: {report['task']} — {report['split']}")
+        table = new_table(title=f"Task: {report['task']} — {report['split']}")
         for col in ("class", "precision", "recall", "f1", "support"):
             table.add_column(col)
         for cls, m in report["per_class"].items():

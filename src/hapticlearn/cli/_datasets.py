@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from ._util import (
     AsJson,
@@ -17,6 +16,7 @@ from ._util import (
     compression_filter,
     console,
     fail,
+    new_table,
     print_json,
 )
 
@@ -54,7 +54,7 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(rows)
             return
-        table = Table("name", "kind", "files present", "title")
+        table = new_table("name", "kind", "files present", "title")
         for r in rows:
             colour = "green" if r["n_files_present"] == r["n_files"] else "red"
             table.add_row(r["name"], r["kind"], f"[{colour}]{r['n_files_present']}/{r['n_files']}[/]", r["title"])

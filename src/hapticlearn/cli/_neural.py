@@ -9,9 +9,8 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.table import Table
 
-from ._util import AsJson, Overwrite, console, fail, print_json
+from ._util import AsJson, Overwrite, console, fail, new_table, print_json
 
 #: The fields of a tune config, and the most Optuna trials one may ask for.
 _TUNE_KEYS = {"estimator", "params", "space", "data", "n_trials", "timeout", "storage", "study_name", "random_state"}
@@ -137,8 +136,8 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(result)
             return
-        table = Table("parameter", "best value", title=f"study {result['study']}: best of {result['n_trials']} trials "
-                      f"(objective {result['best_value']:.4g})", title_justify="left")
+        title = f"study {result['study']}: best of {result['n_trials']} trials (objective {result['best_value']:.4g})"
+        table = new_table("parameter", "best value", title=title, title_justify="left")
         for key, value in result["best_params"].items():
             table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
         console.print(table)

@@ -6,9 +6,8 @@ from enum import Enum
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
-from ._util import AsJson, console, print_json
+from ._util import AsJson, console, new_table, print_json
 
 
 class DataKind(str, Enum):
@@ -31,7 +30,7 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(rows)
             return
-        table = Table("task", "data", "dataset", "target", "kind", "objects held out", "description")
+        table = new_table("task", "data", "dataset", "target", "kind", "objects held out", "description")
         for r in rows:
             target = ", ".join(r["target"]) if isinstance(r["target"], list) else r["target"]
             held = "yes" if r["objects_held_out"] else "[yellow]no (within object)[/]"

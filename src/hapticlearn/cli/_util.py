@@ -4,24 +4,52 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
-from rich.console import Console
 
 from ..utils._logging import stderr_console, stop_bars
 
 if TYPE_CHECKING:
     import pandas as pd
+    from rich.console import Console
     from rich.table import Table
 
     from ..evaluation import Results
 
-console = Console()
-err_console = stderr_console()
+
+
+class _LazyConsole:
+    """A rich console made on first use: ``hapticlearn --help`` never imports rich."""
+
+    def __init__(self, make: Callable[[], Console]) -> None:
+        self._make = make
+        self._console: Console | None = None
+
+    def __getattr__(self, name: str) -> Any:
+        if self._console is None:
+            self._console = self._make()
+        return getattr(self._console, name)
+
+
+def _stdout_console() -> Console:
+    from rich.console import Console
+
+    return Console()
+
+
+console = _LazyConsole(_stdout_console)  #: results, on stdout
+err_console = _LazyConsole(stderr_console)  #: errors, on stderr (the console the progress bars use)
+
+
+def new_table(*columns: str, **options: Any) -> Table:
+    """A rich ``Table`` (imported on first use)."""
+    from rich.table import Table
+
+    return Table(*columns, **options)
 
 #: The one ``--data-home`` option of every command that reads registered datasets.
 DataHome = Annotated[
