@@ -8,7 +8,7 @@ recordings are built, its protocol (objects held out) and the papers' fixed orde
   fast slide (paper 004's order without its tap, which Penn's files lack).
 * ``vt60/category`` (real): 11 touches and 10 photos per object; one instance of every class held out per fold
   (6 folds); fixed order touches only (paper 002: accuracy touch by touch).
-* ``sim-phac/adjectives`` (simulated): the simulator's five EPs; 5-fold object-grouped CV.
+* ``sim-phac/adjectives`` (simulated): the simulator's five EPs; 5-fold object-grouped CV (3-fold with ``fast``).
 
 Stopping thresholds are fixed before the run (``min_gain``, ``max_entropy``), never chosen on held-out objects.
 """
@@ -78,7 +78,8 @@ EXPLORE_TASKS: dict[str, _ExploreTask] = {
         _vt60, ("touch",), None,
         "stopping when confident reaches the 11-touch accuracy with fewer touches on average than a fixed count"),
     "sim-phac/adjectives": _ExploreTask(
-        _sim_phac, None, lambda data, seed: ObjectGroupKFold(5, random_state=seed),
+        _sim_phac, None,
+        lambda data, seed: ObjectGroupKFold(5 if len(np.unique(data.groups)) >= 30 else 3, random_state=seed),
         "greedy beats the fixed order at small budgets (simulated data)"),
 }
 

@@ -97,3 +97,21 @@ def test_exploration_classifier_runs_through_the_evaluation_spine():
     table = res.summary().set_index("pipeline")["mean"]
     assert table["greedy@1"] > table["fixed@1"] + 0.3
     assert {"chance", "majority"} <= set(table.index)
+
+
+def test_run_exploration_writes_results_figure_and_report(tmp_path):
+    from hapticlearn.evaluation import TaskData
+    from hapticlearn.exploration._run import run_exploration
+
+    toy = make_toy()
+    onehot = (toy.y[:, None] == toy.classes[None, :]).astype(int)  # a multilabel target, as sim-phac's
+    data = TaskData(toy.X, onehot, toy.classes, toy.groups, toy.trial_ids)
+    record = run_exploration("sim-phac/adjectives", tmp_path / "run", data=data, n_boot=50)
+    assert record["data"] == "simulated" and record["n_folds"] == 3
+    assert {"met", "all_eps", "greedy_stop", "budget_1", "budget_2", "statement"} <= set(record["goal"])
+    assert record["goal"]["budget_1"]["greedy"] > record["goal"]["budget_1"]["fixed"]  # noise comes first
+    for name in ("results.json", "episodes.csv", "curve.png", "report.html"):
+        assert (tmp_path / "run" / name).exists()
+    assert "simulated" in (tmp_path / "run" / "report.html").read_text()
+    with pytest.raises(FileExistsError):
+        run_exploration("sim-phac/adjectives", tmp_path / "run", data=data)
