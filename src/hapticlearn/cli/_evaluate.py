@@ -31,12 +31,14 @@ def register(app: typer.Typer) -> None:
         An interrupted run started again with the same config and OUT reuses its finished folds.
         """
         from ..evaluation import load_config, run_evaluation
+        from ..utils import status
 
         overrides = [*(option or []), *([f"seed={seed}"] if seed is not None else [])]
         if data_home is not None:
             overrides.append(f"data_home={json.dumps(str(data_home.resolve()))}")  # from here, not the config
         try:
-            results = run_evaluation(load_config(config, overrides=overrides), out, overwrite=overwrite)
+            with status(f"evaluating {config}"):  # one bar per pipeline over its folds shows below
+                results = run_evaluation(load_config(config, overrides=overrides), out, overwrite=overwrite)
         except (FileNotFoundError, FileExistsError, ValueError) as err:
             fail(str(err).replace("pass overwrite=True", "pass --overwrite"))
         if as_json:

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ..utils._logging import logger
+from ..utils._logging import logger, status
 from ._util import AsJson, Overwrite, console, fail, print_json, print_results, results_folders
 
 
@@ -73,7 +73,8 @@ def register(app: typer.Typer) -> None:
         elif overwrite and (out / "results.json").exists():
             fail(f"{name} cannot replace an earlier run in place; remove {out} or choose another --out")
         try:
-            result = rep.run(out, data=data_home, fast=fast, seed=seed, **options)
+            with status(f"reproducing {name}" + (" (fast)" if fast else "")):  # the bars of its steps show below
+                result = rep.run(out, data=data_home, fast=fast, seed=seed, **options)
         except (FileNotFoundError, FileExistsError, ValueError) as err:
             fail(str(err))
         if as_json:
