@@ -69,6 +69,10 @@ class EPBeliefModel(BaseEstimator):
         truly independent (repeated touches of one object). ``"auto"`` picks it from :data:`TEMPERATURES` by the
         log-loss of the posterior after all of a training case's recordings, from their out-of-fold outputs
         (training objects only).
+    decision : {"map", "f1"}, default="map"
+        How a posterior becomes a prediction: the most probable value (``p > 0.5`` for a label), or, for a
+        multilabel target, a threshold per label that maximises that label's F1 on the training cases (posteriors
+        after all their recordings, from out-of-fold outputs; for rare adjectives ``p > 0.5`` almost never fires).
     random_state : int, default=0
 
     Attributes
@@ -81,6 +85,8 @@ class EPBeliefModel(BaseEstimator):
         Training label frequencies (add-one smoothed).
     models_ : dict of source -> list of fitted calibrated classifiers (one per factor, ``None`` where constant)
     scalers_ : dict of source -> StandardScaler
+    thresholds_ : ndarray of shape (L,)
+        Decision threshold of each label (0.5 unless ``decision="f1"``).
     temperature_ : float
         The temperature used (chosen on training cases where ``temperature="auto"``).
     samples_ : dict of source -> (Q, Y)
@@ -92,14 +98,17 @@ class EPBeliefModel(BaseEstimator):
         "method": [StrOptions({"sigmoid", "isotonic"})],
         "n_inner": [Interval(Integral, 2, None, closed="left")],
         "temperature": [Interval(Real, 0, None, closed="right"), StrOptions({"auto"})],
+        "decision": [StrOptions({"map", "f1"})],
         "random_state": ["random_state"],
     }
 
-    def __init__(self, *, estimator=None, method="sigmoid", n_inner=3, temperature=1.0, random_state=0):
+    def __init__(self, *, estimator=None, method="sigmoid", n_inner=3, temperature=1.0, decision="map",
+                 random_state=0):
         self.estimator = estimator
         self.method = method
         self.n_inner = n_inner
         self.temperature = temperature
+        self.decision = decision
         self.random_state = random_state
 
     # -- fitting ---------------------------------------------------------------------------------------------
@@ -163,20 +172,42 @@ class EPBeliefModel(BaseEstimator):
             )
         self.n_factors_, self.n_values_ = n_factors, n_values
         self.temperature_ = self._choose_temperature(cases, Y) if self.temperature == "auto" else self.temperature
+        self.thresholds_ = np.full(n_factors, 0.5)
+        if self.decision == "f1" and self.kind_ == "multilabel":
+            self.thresholds_ = self._f1_thresholds(cases, Y)
         return self
+
+    def _training_posteriors(self, cases: dict[str, np.ndarray], n_cases: int, t: float) -> np.ndarray:
+        """Log-posteriors ``(n_cases, L, K)`` of the training cases after all their recordings (out of fold)."""
+        log_ratio = np.zeros((n_cases, self.n_factors_, self.n_values_))
+        for source, case in cases.items():
+            Q, _ = self.samples_[source]
+            np.add.at(log_ratio, case, np.log(Q / self.prior_[None]))
+        logp = np.log(self.prior_)[None] + t * log_ratio
+        return logp - np.logaddexp.reduce(logp, axis=-1, keepdims=True)
+
+    def _f1_thresholds(self, cases: dict[str, np.ndarray], Y: np.ndarray) -> np.ndarray:
+        """Per label, the threshold on ``p(label)`` with the best training F1 (0.5 where no positive is seen)."""
+        p = np.exp(self._training_posteriors(cases, len(Y), self.temperature_)[:, :, 1])
+        grid = np.linspace(0.05, 0.95, 19)
+        out = np.full(self.n_factors_, 0.5)
+        for j in range(self.n_factors_):
+            truth = Y[:, j] == 1
+            if not truth.any():
+                continue
+            pred = p[:, j][:, None] > grid[None, :]
+            tp = (pred & truth[:, None]).sum(axis=0)
+            f1 = 2 * tp / np.maximum(pred.sum(axis=0) + truth.sum(), 1)
+            out[j] = grid[int(np.argmax(f1))]
+        return out
 
     def _choose_temperature(self, cases: dict[str, np.ndarray], Y: np.ndarray) -> float:
         """The temperature whose posteriors, after every recording of each training case (out-of-fold outputs),
         have the smallest log-loss of the case's true label."""
-        log_ratio = np.zeros((len(Y), self.n_factors_, self.n_values_))
-        for source, case in cases.items():
-            Q, _ = self.samples_[source]
-            np.add.at(log_ratio, case, np.log(Q / self.prior_[None]))
         factors = np.arange(self.n_factors_)[None, :]
         losses = []
         for t in TEMPERATURES:
-            logp = np.log(self.prior_)[None] + t * log_ratio
-            logp -= np.logaddexp.reduce(logp, axis=-1, keepdims=True)
+            logp = self._training_posteriors(cases, len(Y), t)
             losses.append(-float(logp[np.arange(len(Y))[:, None], factors, Y].mean()))
         self.temperature_losses_ = dict(zip(TEMPERATURES, losses))
         return float(TEMPERATURES[int(np.argmin(losses))])
@@ -272,7 +303,7 @@ class EPBeliefModel(BaseEstimator):
         """The decision of a posterior: a class label (single) or a 0/1 row (multilabel, ``p > 0.5``)."""
         if self.kind_ == "single":
             return self.classes_[int(np.argmax(posterior[0]))]
-        return (posterior[:, 1] > 0.5).astype(int)
+        return (posterior[:, 1] > self.thresholds_).astype(int)
 
     def target_codes(self, y) -> np.ndarray:
         """``(L,)`` value index of each factor for one case's label (a class or a 0/1 row)."""

@@ -170,7 +170,8 @@ def run_exploration(task: str, out_dir, *, data_home=None, fast: bool = False, s
     protocol = spec.protocol(data, seed) if spec.protocol is not None else None
     policies = make_policies(spec.order, min_gain=min_gain, max_entropy=max_entropy)
     logger.info("explore %s: %d cases of %d objects", task, len(data.groups), len(np.unique(data.groups)))
-    belief = EPBeliefModel(temperature=temperature, random_state=seed)
+    multilabel = np.asarray(data.y).ndim == 2
+    belief = EPBeliefModel(temperature=temperature, decision="f1" if multilabel else "map", random_state=seed)
     res = evaluate_exploration(task, policies, data=data, protocol=protocol, belief=belief, random_state=seed,
                                n_boot=n_boot)
     res.record["timings"] = {"load_s": round(t_load, 1), "evaluate_s": round(time.perf_counter() - t0 - t_load, 1)}

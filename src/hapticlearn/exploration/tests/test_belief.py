@@ -109,3 +109,13 @@ def test_fast_prediction_equals_scikit_learns(toy):
         rows = belief.scalers_["weak"].transform(toy.X["weak"][:, 0])
         for model in belief.models_["weak"]:
             np.testing.assert_allclose(_linear_sigmoid_proba(model, rows), model.predict_proba(rows), atol=1e-10)
+
+
+def test_f1_decision_thresholds_are_learned_per_label_on_training_cases(toy):
+    y = np.stack([(toy.y == "c0"), (toy.y != "c2")], axis=1).astype(int)
+    belief = EPBeliefModel(decision="f1").fit(toy.X, y, toy.groups)
+    assert belief.thresholds_.shape == (2,) and ((0.05 <= belief.thresholds_) & (belief.thresholds_ <= 0.95)).all()
+    posterior = np.array([[0.9, 0.1], [0.9, 0.1]])  # p(label) = 0.1 for both
+    expected = (0.1 > belief.thresholds_).astype(int)
+    np.testing.assert_array_equal(belief.predict(posterior), expected)
+    np.testing.assert_array_equal(EPBeliefModel().fit(toy.X, y, toy.groups).thresholds_, [0.5, 0.5])
