@@ -38,7 +38,10 @@ def register(app: typer.Typer) -> None:
             typer.Option("--version", callback=_version_callback, is_eager=True, help="Print the version."),
         ] = None,
         verbose: Annotated[
-            int, typer.Option("--verbose", "-v", count=True, help="Say more: -v progress messages, -vv debugging.")
+            int,
+            typer.Option(
+                "--verbose", "-v", count=True, show_default=False, help="Say more: -v each step, -vv debugging."
+            ),
         ] = 0,
         quiet: Annotated[
             bool, typer.Option("--quiet", "-q", help="Errors only: no progress bars, no messages.")
