@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from hapticlearn import Signal, Trial, TrialSet
 from hapticlearn.io import ImportValidationError, export_lerobot, import_lerobot, import_table
@@ -198,3 +201,42 @@ def test_a_lerobot_dataset_folder_imports_every_episode_file(tmp_path):
     _lerobot_episode(data / "episode_000001.parquet")  # the same episode indices again
     trials, report = import_lerobot(tmp_path, object="cup", on_error="skip")
     assert len(trials) == 2 and [s.reason for s in report.skipped][0].startswith("trial '0' is also in")
+
+
+@st.composite
+def trialsets(draw) -> TrialSet:
+    """1-3 trials with the same EPs and modalities; rates, lengths and values drawn (any finite float)."""
+    eps = draw(st.lists(st.sampled_from(["tap", "slide", "hold"]), min_size=1, max_size=2, unique=True))
+    layout = {
+        ep: draw(st.dictionaries(st.sampled_from(["m0", "m1_pac", "grip"]), st.integers(1, 3), min_size=1, max_size=2))
+        for ep in eps
+    }
+    rates = {m: draw(st.sampled_from([1.0, 50.0, 100.0, 2200.0, 0.5])) for mods in layout.values() for m in mods}
+    widths = {m: n for mods in layout.values() for m, n in mods.items()}
+    finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+    trials = []
+    for k in range(draw(st.integers(1, 3))):
+        signals = {}
+        for ep, mods in layout.items():
+            signals[ep] = {}
+            for m in mods:
+                n = draw(st.integers(1, 6))
+                data = np.array(
+                    draw(st.lists(st.lists(finite, min_size=n, max_size=n), min_size=widths[m], max_size=widths[m]))
+                )
+                signals[ep][m] = Signal(data, rates[m], [f"{m}_c{j}" for j in range(widths[m])], ["u"] * widths[m], "s")
+        meta = {"run": k, "speed": draw(finite), "note": draw(st.text(max_size=4))}
+        trials.append(Trial(signals, trial_id=f"t{k}", object_id=draw(st.sampled_from(["a", "b"])), meta=meta))
+    return TrialSet(trials)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
+@given(trials=trialsets())
+def test_any_trialset_round_trips_bit_for_bit(trials):
+    with tempfile.TemporaryDirectory() as tmp:
+        back, report = import_lerobot(export_lerobot(trials, Path(tmp) / "t.parquet"))
+    assert report.skipped == [] and list(back) == list(trials)
+    for a, b in zip(back, trials):
+        for ep, mods in b.signals.items():
+            for m, sig in mods.items():
+                np.testing.assert_array_equal(_bits(a.signal(ep, m).data), _bits(sig.data))
