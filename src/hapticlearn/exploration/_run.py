@@ -190,7 +190,11 @@ def run_exploration(task: str, out_dir, *, data_home=None, fast: bool = False, s
         f"min_gain={min_gain} bits per label, max_entropy={max_entropy} bits per label.",
         "CIs: percentile bootstrap over held-out objects of the pooled predictions.",
     ]
-    write_report(out, title=f"Active exploration: {task}", headline=_headline(res, metric),
+    warnings = ["The posterior treats a case's recordings as independent given the label (naive Bayes); repeated "
+                "recordings of one object are not, so confidence grows faster than accuracy."]
+    if not res.record["goal"]["met"]:
+        warnings.insert(0, f"Goal not met: {spec.goal}.")
+    write_report(out, title=f"Active exploration: {task}", headline=_headline(res, metric), warnings=warnings,
                  tables=[("Score against actions allowed", res.curves), ("Until each policy stops", res.final)],
                  figures=[("Score against actions allowed", fig)], notes=notes, data=res.record["data"],
                  protocol=res.record["protocol_description"], meta={"task": task, "seed": seed,
