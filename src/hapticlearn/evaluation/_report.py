@@ -73,10 +73,15 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
         files.append(save_figure(plot_scores(table, metric=metric, published=published), out / name).name)
     pipelines = [p for p in dict.fromkeys(frame["pipeline"]) if p not in BASELINES]
     if record["kind"] in ("single", "graded") and pipelines:
-        side = max(4.0, 0.55 * len(record["classes"]) + 0.07 * max(len(str(c)) for c in record["classes"]) + 1.5)
-        fig, axes = pyplot().subplots(1, len(pipelines), figsize=((side + 1.0) * len(pipelines), side),
-                                      layout="constrained", squeeze=False)
-        for ax, name in zip(axes[0], pipelines, strict=True):
+        from ..plotting._confusion import confusion_size
+
+        shown = _best(table, frame["metric"].iloc[0], pipelines, MAX_CONFUSIONS)
+        width, height = confusion_size(record["classes"])
+        fig, axes = pyplot().subplots(1, len(shown), figsize=(width * len(shown), height), layout="constrained",
+                                      squeeze=False)
+        if len(shown) < len(pipelines):
+            fig.suptitle(f"the {len(shown)} best of {len(pipelines)} pipelines by {frame['metric'].iloc[0]}")
+        for ax, name in zip(axes[0], shown, strict=True):
             y_true, y_pred, _ = results.pooled_predictions(name, "")
             plot_confusion(y_true, y_pred, labels=record["classes"], ax=ax,
                            title=f"{name}: pooled test folds ({len(y_true)} trials, {record['task']['data']} data)")
@@ -89,6 +94,24 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
                             title=f"{record['task']['name']}: F1 per label, pooled test folds")
         files.append(save_figure(fig, out / f"{prefix}per_label_f1.png").name)
     return files
+
+
+#: At most this many confusion matrices side by side in ``confusion.png`` (the best pipelines by the headline).
+MAX_CONFUSIONS = 4
+
+
+def _best(table: pd.DataFrame, metric: str, pipelines: list[str], k: int) -> list[str]:
+    """The ``k`` pipelines with the highest headline ``metric`` (all of them when there are at most ``k``)."""
+    if len(pipelines) <= k:
+        return pipelines
+    from ..plotting import score_table
+
+    means = score_table(table, metric=metric).set_index("pipeline")["mean"]
+    def rank(p: str) -> float:
+        m = float(means.get(p, float("nan")))
+        return -m if m == m else float("inf")  # NaN last
+
+    return sorted(pipelines, key=rank)[:k]
 
 
 _TOUCHES = re.compile(r"^(.*)/(\d+)$")

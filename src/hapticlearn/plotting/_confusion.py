@@ -8,14 +8,25 @@ import numpy as np
 
 from ._base import new_axes
 
-__all__ = ["plot_confusion", "plot_confusion_matrix"]
+__all__ = ["MAX_ANNOTATED", "confusion_size", "plot_confusion", "plot_confusion_matrix"]
+
+#: Above this many classes the cells are too small to read: the matrix is drawn in colour only.
+MAX_ANNOTATED = 25
+
+
+def confusion_size(labels: Sequence) -> tuple[float, float]:
+    """Figure size (inches) that keeps ``labels`` readable: it grows with their number and length, up to 13 in."""
+    longest = max((len(str(c)) for c in labels), default=1)
+    side = min(13.0, max(3.5, 0.55 * len(labels) + 0.07 * longest + 1.5))
+    return side + 1.0, side
 
 
 def plot_confusion_matrix(counts, labels: Sequence, *, ax=None, title: str | None = None, cmap: str = "Blues"):
     """Draw a ``(n_classes, n_classes)`` matrix of counts (rows true, columns predicted), normalised per true class.
 
-    Each cell shows the fraction of its true class and, below, the count; the colour bar reads the fraction. Rows
-    with no true trials are drawn empty (``—``), not as zeros. Returns the Figure.
+    Each cell shows the fraction of its true class and, below, the count (up to :data:`MAX_ANNOTATED` classes;
+    beyond, colour only, said in the title); the colour bar reads the fraction. Rows with no true trials are drawn
+    empty (``—``), not as zeros. Returns the Figure.
     """
     counts = np.asarray(counts)
     labels = [str(c) for c in labels]
@@ -27,17 +38,16 @@ def plot_confusion_matrix(counts, labels: Sequence, *, ax=None, title: str | Non
     totals = counts.sum(axis=1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         frac = np.where(totals > 0, counts / totals, np.nan)
-    longest = max((len(c) for c in labels), default=1)
-    side = max(3.5, 0.55 * n + 0.07 * longest + 1.5)
-    fig, ax = new_axes(ax, (side + 1.0, side))
+    fig, ax = new_axes(ax, confusion_size(labels))
     im = ax.imshow(np.ma.masked_invalid(frac), cmap=cmap, vmin=0, vmax=1)
-    fontsize = 9 if n <= 8 else 7 if n <= 15 else 5
-    for (i, j), c in np.ndenumerate(counts):
-        if np.isnan(frac[i, j]):
-            text, colour = "—", "0.5"
-        else:
-            text, colour = f"{frac[i, j]:.2f}\n{int(c)}", "white" if frac[i, j] > 0.5 else "black"
-        ax.text(j, i, text, ha="center", va="center", color=colour, fontsize=fontsize)
+    fontsize = 9 if n <= 8 else 7 if n <= 15 else 5 if n <= MAX_ANNOTATED else 4
+    if n <= MAX_ANNOTATED:
+        for (i, j), c in np.ndenumerate(counts):
+            if np.isnan(frac[i, j]):
+                text, colour = "—", "0.5"
+            else:
+                text, colour = f"{frac[i, j]:.2f}\n{int(c)}", "white" if frac[i, j] > 0.5 else "black"
+            ax.text(j, i, text, ha="center", va="center", color=colour, fontsize=fontsize)
     ax.set_xticks(range(n), labels, rotation=45, ha="right", rotation_mode="anchor", fontsize=fontsize + 1)
     ax.set_yticks(range(n), labels, fontsize=fontsize + 1)
     ax.set_xlabel("predicted")
@@ -45,7 +55,11 @@ def plot_confusion_matrix(counts, labels: Sequence, *, ax=None, title: str | Non
     bar = fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
     bar.set_label("fraction of the true class (row)")
     total = int(counts.sum())
-    ax.set_title(title if title is not None else f"confusion matrix ({total} test trials)", fontsize=9)
+    if title is None:
+        title = f"confusion matrix ({total} test trials)"
+    if n > MAX_ANNOTATED:
+        title += f"\n(more than {MAX_ANNOTATED} classes: colour only, counts in the JSON)"
+    ax.set_title(title, fontsize=9)
     return fig
 
 

@@ -138,3 +138,10 @@ def test_curves_draw_one_line_per_pipeline_and_the_baselines():
     assert plot_learning_curve([1, 5], {"a": [0.1, 0.2]}).axes[0].get_xlabel() == "training samples per object"
     with pytest.raises(ValueError, match="2 values for 3 x values"):
         plot_learning_curve([1, 2, 3], {"a": [0.1, 0.2]})
+
+
+def test_confusion_of_many_classes_is_colour_only_and_bounded_in_size():
+    labels = [f"object_{i:02d}" for i in range(30)]
+    fig = plot_confusion_matrix(np.eye(30, dtype=int) * 2, labels)
+    assert not fig.axes[0].texts and "more than 25 classes" in fig.axes[0].get_title()
+    assert max(fig.get_size_inches()) <= 14.0

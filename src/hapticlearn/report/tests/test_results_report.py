@@ -95,3 +95,16 @@ def test_pipelines_named_by_touches_get_an_accuracy_vs_touches_figure(tmp_path):
     assert "touches.png" not in results_figures(
         Evaluation("demo/material", ObjectStratifiedGroupKFold(2, random_state=0)).run(
             {"prior/1": DummyClassifier(strategy="prior")}), tmp_path / "one")
+
+
+def test_confusion_shows_the_best_four_of_many_pipelines(tmp_path):
+    from hapticlearn.evaluation import results_figures
+
+    pipes = {f"s{i}": DummyClassifier(strategy="stratified", random_state=i) for i in range(5)}
+    results = Evaluation("demo/material", ObjectStratifiedGroupKFold(2, random_state=0)).run(pipes)
+    results_figures(results, tmp_path)
+    from matplotlib.image import imread
+
+    height, width = imread(tmp_path / "confusion.png").shape[:2]
+    assert width > 3 * height  # four panels side by side, not five
+    assert width < 5 * height
