@@ -17,6 +17,7 @@ COMMAND_MODULES = (
     "_reproduce",
     "_datasets",
     "_import",
+    "_export",
     "_evaluate",
     "_tasks",
     "_neural",
