@@ -19,6 +19,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin, clone
 from sklearn.decomposition import PCA
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
@@ -178,10 +179,44 @@ def _vision(kind: str, seed: int):
     return make_pipeline(FunctionTransformer(_stack), StandardScaler(), clf)
 
 
+class TouchSequenceProduct(ClassifierMixin, BaseEstimator):
+    """Train a per-touch classifier on single touches; for a case's sequence ``(m, d)`` multiply its posteriors.
+
+    The fusion rules hand a touch model the flattened training touches at fit and each case's touch sequence
+    (``(n_cases, m, d)``, all-NaN rows padding) at predict; this makes any probabilistic classifier such a model
+    (independent touches given the class: paper 002's accumulation, eq. 5).
+    """
+
+    def __init__(self, estimator, *, min_proba: float = 1e-6):
+        self.estimator = estimator
+        self.min_proba = min_proba
+
+    def fit(self, X, y):
+        self.estimator_ = clone(self.estimator).fit(X, y)
+        self.classes_ = self.estimator_.classes_
+        return self
+
+    def predict_proba(self, X) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 2:
+            return self.estimator_.predict_proba(X)
+        n, m, d = X.shape
+        flat = X.reshape(n * m, d)
+        keep = ~np.all(np.isnan(flat), axis=1)
+        logp = np.zeros((n * m, len(self.classes_)))
+        logp[keep] = np.log(np.clip(self.estimator_.predict_proba(flat[keep]), self.min_proba, None))
+        total = logp.reshape(n, m, -1).sum(axis=1)
+        total = np.exp(total - total.max(axis=1, keepdims=True))
+        return total / total.sum(axis=1, keepdims=True)
+
+    def predict(self, X) -> np.ndarray:
+        return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+
 def _touch(seed: int, fast: bool):
-    """Pixel PCA + SVM on one touch disc (probabilities accumulated over the touches of a case by the fusion)."""
-    return make_pipeline(StandardScaler(), PCA(20 if fast else 50, random_state=seed),
-                         SVC(C=10.0, probability=True, random_state=seed))
+    """Pixel PCA + SVM on one touch disc, posteriors multiplied over the touches of a case."""
+    return TouchSequenceProduct(make_pipeline(StandardScaler(), PCA(20 if fast else 50, random_state=seed),
+                                              SVC(C=10.0, probability=True, random_state=seed)))
 
 
 def _touch_cnn(seed: int, fast: bool):
@@ -190,7 +225,7 @@ def _touch_cnn(seed: int, fast: bool):
 
     net = VisualClassifier(backbone="small", pretrained=False, max_epochs=2 if fast else 60, lr=1e-3,
                            batch_size=32, patience=10, validation_fraction=0.2, random_state=seed, device="cpu")
-    return make_pipeline(FunctionTransformer(_as_images), net)
+    return TouchSequenceProduct(make_pipeline(FunctionTransformer(_as_images), net))
 
 
 def _as_images(X) -> np.ndarray:

@@ -159,3 +159,21 @@ def test_canary_on_the_demo_task_scores_like_chance(tmp_path):
     assert res["metric"] == "accuracy" and res["low"] <= res["high"]
     assert res["passed"]  # permuted labels: an honest pipeline stays inside the null interval
     assert (tmp_path / "demo_material" / "stats_logreg" / "results.json").is_file()
+
+
+def test_touch_sequence_product_multiplies_posteriors_and_skips_padding():
+    from sklearn.linear_model import LogisticRegression
+
+    from hapticlearn.benchmark._visuotactile import TouchSequenceProduct
+
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(40, 3))
+    y = np.repeat([0, 1], 20)
+    X[y == 1] += 1
+    model = TouchSequenceProduct(LogisticRegression()).fit(X, y)
+    seq = np.full((2, 3, 3), np.nan)  # case 0: two touches, case 1: one touch (the rest padding)
+    seq[0, :2], seq[1, 0] = X[:2], X[2]
+    base = model.estimator_.predict_proba(X[:3])
+    expected = base[0] * base[1] / (base[0] * base[1]).sum()
+    np.testing.assert_allclose(model.predict_proba(seq), np.vstack([expected, base[2]]), rtol=1e-6)
+    np.testing.assert_allclose(model.predict_proba(X[:3]), base)
