@@ -167,9 +167,10 @@ class _Reader:
 
     def node(self, name: str, kind: type) -> Any:
         with guard(self.path, name):
-            if name not in self.f:
-                raise self.fail(name, f"missing {'group' if kind is h5py.Group else 'dataset'}")
-            node = self.f[name]
+            try:
+                node = self.f[name]
+            except KeyError:  # absent, or a link to nowhere
+                raise self.fail(name, f"missing {'group' if kind is h5py.Group else 'dataset'}") from None
         if not isinstance(node, kind):
             raise self.fail(name, f"is a {type(node).__name__}, expected a {kind.__name__}")
         return node
