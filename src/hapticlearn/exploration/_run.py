@@ -134,14 +134,18 @@ def goal_check(res: ExplorationResults, task: str) -> dict[str, Any]:
         }
     at = res.curves[res.curves["metric"] == metric].set_index(["policy", "budget"])["value"]
     allp, stop = final.loc["greedy"], final.loc["greedy_stop"]
+    within = [b for (p, b), v in at.items() if p == "greedy" and b > 0 and v >= allp["ci_low"]]
+    smallest = min(within) if within else None
+    beats = bool(at[("greedy", 1)] > at[("fixed", 1)] and at[("greedy", 2)] > at[("fixed", 2)])
     return {
+        "greedy_smallest_budget_within_all_eps_ci": smallest,
+        "met_with_a_fixed_budget": bool(smallest is not None and smallest <= 0.6 * n_sources and beats),
         "all_eps": {"value": allp["value"], "ci": [allp["ci_low"], allp["ci_high"]]},
         "greedy_stop": {"value": stop["value"], "mean_eps": stop["mean_actions"],
                         "fraction_of_eps": stop["mean_actions"] / n_sources},
         "budget_1": {"greedy": at[("greedy", 1)], "fixed": at[("fixed", 1)]},
         "budget_2": {"greedy": at[("greedy", 2)], "fixed": at[("fixed", 2)]},
-        "met": bool(stop["value"] >= allp["ci_low"] and stop["mean_actions"] <= 0.6 * n_sources
-                    and at[("greedy", 1)] > at[("fixed", 1)] and at[("greedy", 2)] > at[("fixed", 2)]),
+        "met": bool(stop["value"] >= allp["ci_low"] and stop["mean_actions"] <= 0.6 * n_sources and beats),
     }
 
 
