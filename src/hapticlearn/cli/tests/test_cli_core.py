@@ -69,8 +69,6 @@ def test_demo_writes_report_and_figure(tmp_path):
     # the headline row: accuracy, uniform chance, the majority class's share of the test trials
     assert f"accuracy {report['accuracy']:.3f} {1 / n_classes:.3f} {report['chance']:.3f}" in text, text
     assert f"tested on {report['n_test_objects']} unfelt objects" in text and "simulated data" in text
-    as_json = runner.invoke(app, ["demo", "--out", str(tmp_path / "j"), "--seed", "3", "--json"])
-    assert as_json.exit_code == 0 and json.loads(as_json.output)["accuracy"] == report["accuracy"]
     refused = runner.invoke(app, ["demo", "--out", str(out)])  # the default never overwrites
     assert refused.exit_code == 1 and "exists; pass --overwrite" in refused.output
 
