@@ -115,3 +115,24 @@ def test_run_exploration_writes_results_figure_and_report(tmp_path):
     assert "simulated" in (tmp_path / "run" / "report.html").read_text()
     with pytest.raises(FileExistsError):
         run_exploration("sim-phac/adjectives", tmp_path / "run", data=data)
+
+
+def test_the_exploration_reproduction_writes_every_task_and_its_goal(tmp_path, monkeypatch):
+    from hapticlearn.evaluation import TaskData
+    from hapticlearn.exploration import _run
+    from hapticlearn.reproductions._registry import get_reproduction
+
+    toy = make_toy()
+    onehot = (toy.y[:, None] == toy.classes[None, :]).astype(int)
+    data = TaskData(toy.X, onehot, toy.classes, toy.groups, toy.trial_ids)
+    spec = _run.EXPLORE_TASKS["sim-phac/adjectives"]
+    monkeypatch.setitem(_run.EXPLORE_TASKS, "sim-phac/adjectives",
+                        _run._ExploreTask(lambda *args: data, None, spec.protocol, spec.goal))
+    record = get_reproduction("exploration").run(tmp_path / "rep", tasks=["sim-phac/adjectives"])
+    assert list(record["tasks"]) == ["sim-phac/adjectives"]
+    entry = record["tasks"]["sim-phac/adjectives"]
+    assert entry["data"] == "simulated" and "met" in entry["goal"] and entry["folder"] == "sim-phac_adjectives"
+    assert (tmp_path / "rep" / "sim-phac_adjectives" / "report.html").exists()
+    assert json.loads((tmp_path / "rep" / "results.json").read_text())["reproduction"] == "exploration"
+    with pytest.raises(FileExistsError):
+        get_reproduction("exploration").run(tmp_path / "rep", tasks=["sim-phac/adjectives"])
