@@ -90,6 +90,18 @@ def _modern(key: str, trials=None, baseline=None) -> dict[str, np.ndarray]:
             "colour": ColourHistogram(n_bins=8, colour_space="hsv").fit_transform(photos)}
 
 
+def _touch_embeddings(key: str, trials=None, baseline=None) -> np.ndarray:
+    """EfficientNet-Lite0 (ImageNet) embeddings of the touch discs (grey, replicated to three channels)."""
+    from ..models.torch import EfficientNetEmbedding
+    from ..preprocessing import TouchDisc
+    from ..reproductions.corradi2017 import CROP
+
+    discs = np.asarray(TouchDisc(baseline=baseline, crop=CROP, size=224, image="tactile").transform(trials))
+    lo, hi = (np.percentile(discs, q, axis=(1, 2), keepdims=True) for q in (1, 99))  # per image: no shared stats
+    grey = np.clip((discs - lo) / np.maximum(hi - lo, 1e-9) * 255, 0, 255).astype(np.uint8)
+    return EfficientNetEmbedding(batch_size=16).fit_transform(list(np.repeat(grey[..., None], 3, axis=-1)))
+
+
 def _photo_keys(trials) -> list[tuple[str, str]]:
     """``(object, view)`` of every photo, in corradi2017's order."""
     return [(o, v) for o, views in trials.object_images.items() for v in views]
@@ -151,6 +163,10 @@ def _setup(task: str):
             return cached(_modern, "trials", "baseline")(key, trials=trials, baseline=baseline)
 
         @functools.cache
+        def touch_effnet():
+            return cached(_touch_embeddings, "trials", "baseline")(key, trials=trials, baseline=baseline)
+
+        @functools.cache
         def sift():
             with threadpool_limits(1):
                 return cached(_sift, "trials")(key, seed, trials=trials)
@@ -159,6 +175,7 @@ def _setup(task: str):
             "corradi": lambda: cases(zernike(), sift()["sift"])[0],
             "zernike": lambda: cases(zernike(), empty)[0],
             "effnet": lambda: cases(modern()["pixels"], modern()["effnet"])[0],
+            "touch_effnet": lambda: cases(touch_effnet(), modern()["effnet"])[0],
             "colour": lambda: MultimodalArrays({"vision": cases(modern()["pixels"], modern()["colour"])[0]["vision"],
                                                 "touch": inputs["effnet"]["touch"]}),
         })
@@ -219,6 +236,12 @@ def _touch(seed: int, fast: bool):
                                               SVC(C=10.0, probability=True, random_state=seed)))
 
 
+def _touch_logreg(seed: int, fast: bool):
+    """Standardised touch embeddings → logistic regression, posteriors multiplied over the touches of a case."""
+    return TouchSequenceProduct(make_pipeline(StandardScaler(), LogisticRegression(C=0.05, max_iter=3000,
+                                                                                   random_state=seed)))
+
+
 def _touch_cnn(seed: int, fast: bool):
     """A small CNN on the 24 x 24 touch discs (the engine's early stopping on held-out training objects)."""
     from ..models.torch import VisualClassifier
@@ -268,6 +291,13 @@ def _pipelines() -> dict[str, BenchmarkPipeline]:
         pipes[f"touch_pixel_pca_svm/{m}"] = BenchmarkPipeline(
             fused(PosteriorProductFusion, "", _touch, m), "effnet",
             description=f"touch disc 24x24 pixels → PCA → SVM, posteriors multiplied over {m} touch(es)")
+    for m in (1, 11):
+        pipes[f"touch_effnet_logreg/{m}"] = BenchmarkPipeline(
+            fused(PosteriorProductFusion, "", _touch_logreg, m), "touch_effnet",
+            description=f"EfficientNet-Lite0 embeddings of the touch disc → logistic regression, {m} touch(es)")
+        pipes[f"product_effnet_both/{m}"] = BenchmarkPipeline(
+            fused(PosteriorProductFusion, "effnet", _touch_logreg, m), "touch_effnet", family="fusion",
+            description=f"posterior product of EfficientNet vision and EfficientNet touch, {m} touch(es)")
     pipes["touch_small_cnn/1"] = BenchmarkPipeline(fused(PosteriorProductFusion, "", _touch_cnn, 1), "effnet",
                                                    family="neural", description="small CNN on one touch disc")
     pipes["touch_small_cnn/11"] = BenchmarkPipeline(fused(PosteriorProductFusion, "", _touch_cnn, 11), "effnet",
