@@ -173,28 +173,37 @@ def run_benchmark(
             if not pipes:
                 skipped[task.name] = "no finished pipeline under out"
                 continue
-        t_cpu, t_wall = time.process_time(), time.perf_counter()
-        setup = task.setup(data_home, fast, seed, memory)
-        timings[task.name] = {"inputs": {"cpu_s": time.process_time() - t_cpu, "wall_s": time.perf_counter() - t_wall}}
-        logger.info("benchmark %s: %d rows, %d objects, %s", task.name, len(setup.data.groups),
-                    len(set(setup.data.groups.tolist())), task.protocol)
-
-        def evaluation(sub: str, task=task, setup=setup, folder=folder) -> Evaluation:
-            return Evaluation(task.task, setup.protocol, task.scorers(), out=folder / sub, random_state=seed,
-                              baselines=False, data=setup.data, overwrite=overwrite)
-
         task_results: dict[str, Results] = {}
-        base = {n: make(seed) for n, make in BASELINES.items()}
-        res, timing = _run_one(evaluation("baselines"), folder / "baselines", base, {}, (), overwrite)
-        task_results["baselines"], timings[task.name]["baselines"] = res, timing
-        for name, spec in pipes.items():
-            X = {name: setup.inputs[spec.input]} if spec.input is not None else {}
-            estimator = on_device(spec.make(seed, fast), device)
-            res, timing = _run_one(evaluation(slug(name)), folder / slug(name), {name: estimator}, X,
-                                   [name] if spec.leaky else [], overwrite)
-            task_results[name], timings[task.name][name] = res, timing
-            logger.info("benchmark %s %s: %.1f s CPU, %.1f s wall", task.name, name, timing["cpu_s"],
-                        timing["wall_s"])
+        if only_finished:  # read back what finished, as it was stored: no data, no inputs, no fits
+            timings[task.name] = {}
+            for name in ("baselines", *pipes):
+                task_results[name] = Results.load(folder / slug(name))
+                stored = folder / slug(name) / "timing.json"
+                timings[task.name][name] = {**(json.loads(stored.read_text()) if stored.exists() else
+                                               {"cpu_s": float("nan"), "wall_s": float("nan")}), "reused": True}
+        else:
+            t_cpu, t_wall = time.process_time(), time.perf_counter()
+            setup = task.setup(data_home, fast, seed, memory)
+            timings[task.name] = {"inputs": {"cpu_s": time.process_time() - t_cpu,
+                                             "wall_s": time.perf_counter() - t_wall}}
+            logger.info("benchmark %s: %d rows, %d objects, %s", task.name, len(setup.data.groups),
+                        len(set(setup.data.groups.tolist())), task.protocol)
+
+            def evaluation(sub: str, task=task, setup=setup, folder=folder) -> Evaluation:
+                return Evaluation(task.task, setup.protocol, task.scorers(), out=folder / sub, random_state=seed,
+                                  baselines=False, data=setup.data, overwrite=overwrite)
+
+            base = {n: make(seed) for n, make in BASELINES.items()}
+            res, timing = _run_one(evaluation("baselines"), folder / "baselines", base, {}, (), overwrite)
+            task_results["baselines"], timings[task.name]["baselines"] = res, timing
+            for name, spec in pipes.items():
+                X = {name: setup.inputs[spec.input]} if spec.input is not None else {}
+                estimator = on_device(spec.make(seed, fast), device)
+                res, timing = _run_one(evaluation(slug(name)), folder / slug(name), {name: estimator}, X,
+                                       [name] if spec.leaky else [], overwrite)
+                task_results[name], timings[task.name][name] = res, timing
+                logger.info("benchmark %s %s: %.1f s CPU, %.1f s wall", task.name, name, timing["cpu_s"],
+                            timing["wall_s"])
         families = {n: p.family for n, p in pipes.items()} | dict.fromkeys(BASELINES, "baseline")
         for name, res in task_results.items():
             f = res.frame.copy()
