@@ -69,8 +69,10 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
     for metric in dict.fromkeys(frame["metric"]):
         if not (table[(table["metric"] == metric)]["label"].fillna("") == "").any():
             continue
-        name = f"{prefix}scores.png" if metric == frame["metric"].iloc[0] else f"{prefix}scores_{_safe(metric)}.png"
-        files.append(save_figure(plot_scores(table, metric=metric, published=published), out / name).name)
+        first = metric == frame["metric"].iloc[0]  # published figures are for the headline metric
+        name = f"{prefix}scores.png" if first else f"{prefix}scores_{_safe(metric)}.png"
+        fig = plot_scores(table, metric=metric, published=published if first else None)
+        files.append(save_figure(fig, out / name).name)
     pipelines = [p for p in dict.fromkeys(frame["pipeline"]) if p not in BASELINES]
     if record["kind"] in ("single", "graded") and pipelines:
         from ..plotting._confusion import confusion_size

@@ -20,7 +20,8 @@ def headline_table(summary: pd.DataFrame, *, metrics=None, published: Mapping[st
 
     ``summary`` is :meth:`Results.summary`'s table (``pipeline``, ``metric``, ``label``, ``mean``, optionally
     ``ci_low`` / ``ci_high``, ``leaky``, ``object_overlap``). The baselines' own rows are kept at the end, so their
-    CIs are visible too. ``published`` maps ``pipeline`` or ``pipeline/metric`` to the paper's figure.
+    CIs are visible too. ``published`` maps ``pipeline/metric`` to the paper's figure, or ``pipeline`` for the
+    headline metric (the table's first) only, so a published accuracy never sits beside our F1.
     """
     need = {"pipeline", "metric", "mean"}
     if not need <= set(summary.columns):
@@ -32,6 +33,7 @@ def headline_table(summary: pd.DataFrame, *, metrics=None, published: Mapping[st
         rows = rows[rows["metric"].isin(list(metrics))]
     base = {(r.pipeline, r.metric): r.mean for r in rows.itertuples() if r.pipeline in ("chance", "majority")}
     published = dict(published or {})
+    headline_metric = rows["metric"].iloc[0] if len(rows) else None
     out = []
     for r in rows.itertuples():
         get = r._asdict().get
@@ -43,7 +45,8 @@ def headline_table(summary: pd.DataFrame, *, metrics=None, published: Mapping[st
             "ci_high": float(get("ci_high", np.nan)),
             "chance": base.get(("chance", r.metric), np.nan),
             "majority": base.get(("majority", r.metric), np.nan),
-            "published": published.get(f"{r.pipeline}/{r.metric}", published.get(r.pipeline, np.nan))
+            "published": published.get(f"{r.pipeline}/{r.metric}",
+                                       published.get(r.pipeline, np.nan) if r.metric == headline_metric else np.nan)
             if r.pipeline not in ("chance", "majority") else np.nan,
             "leaky": bool(get("leaky", False)),
             "object_overlap": bool(get("object_overlap", False)),

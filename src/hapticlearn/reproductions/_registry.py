@@ -60,8 +60,10 @@ def _reporting(func: RunFunction, name: str, paper: str) -> RunFunction:
         result = func(out_dir, *args, **kwargs)
         from ._report import write_reproduction_report
 
-        published = getattr(sys.modules.get(func.__module__), "PUBLISHED", None)
-        write_reproduction_report(out_dir, name=name, paper=paper, published=published, seed=kwargs.get("seed", 0))
+        module = sys.modules.get(func.__module__)
+        write_reproduction_report(out_dir, name=name, paper=paper, published=getattr(module, "PUBLISHED", None),
+                                  published_tasks=getattr(module, "PUBLISHED_TASKS", None),
+                                  seed=kwargs.get("seed", 0))
         return result
 
     return run

@@ -34,12 +34,14 @@ def _folders(out: Path) -> list[Path]:
 
 
 def write_reproduction_report(out_dir: str | os.PathLike, *, name: str, paper: str, published: Any = None,
-                              n_boot: int = 200, seed: int = 0) -> Path | None:
+                              published_tasks: Any = None, n_boot: int = 200, seed: int = 0) -> Path | None:
     """Write ``report.html`` into every Results folder under ``out_dir`` and, with several, a combined one at
     ``out_dir``; returns the top page (None where the run saved no Results).
 
     The headline of each page has the chance and majority baselines, the CI over test objects and, where the
-    paper gives one, the published figure; the Results' warnings are on every page. ``n_boot`` resamples (200 by
+    paper gives one, the published figure (for the tasks named in ``published_tasks``; without it, only where the
+    run saved a single Results folder, so a figure is never set beside another task's number); the Results'
+    warnings are on every page. ``n_boot`` resamples (200 by
     default: a report's CI, said on the page; the reproduction's own JSON keeps its own) keep the pages quick to
     write after a long run.
     """
@@ -57,7 +59,9 @@ def write_reproduction_report(out_dir: str | os.PathLike, *, name: str, paper: s
     for folder in folders:
         results = Results.load(folder)
         where = folder.relative_to(out).as_posix() if folder != out else "."
-        known = {p: v for p, v in figures_published.items() if p in set(results.frame["pipeline"])}
+        task = results.record["task"]["name"]
+        applies = task in published_tasks if published_tasks is not None else len(folders) == 1
+        known = {p: v for p, v in figures_published.items() if applies and p in set(results.frame["pipeline"])}
         summary = results.summary(ci=n_boot > 0, n_boot=max(n_boot, 1), random_state=seed)
         figs = results_figures(results, folder, summary=summary, published=known or None)
         page = write_results_report(results, folder, title=f"{name}: {results.record['task']['name']} ({where})",

@@ -56,6 +56,8 @@ __all__ = ["PUBLISHED", "make_data", "make_pipelines", "run"]
 #: Paper 002, section "Uni-modal and multi-modal recognition accuracy" (Fig. 7), real data of its own 10 objects,
 #: 60 + 60 training samples, instance recognition; it also states every fusion beats either modality, the product best.
 PUBLISHED = {"vision": {"": 0.86}, "blotted/vision": {"": 0.50}, "touch/1": {"": 0.43}}
+#: The task those figures are of (the reports set them beside this task's numbers only).
+PUBLISHED_TASKS = ("vt60/instance",)
 #: VT60's dome disc: centre (214, 214), radius 205 (the source's crop of its 480 x 640 touch images)
 CROP = ((9, 420), (9, 420))
 SETTINGS = {

@@ -75,12 +75,19 @@ def test_reproduction_report_per_folder_and_combined(tmp_path):
     for folder, splits in (("a", 2), ("b", 3)):
         Evaluation("demo/material", ObjectStratifiedGroupKFold(splits, random_state=0), out=tmp_path / folder).run(
             {"prior": DummyClassifier(strategy="prior")})
-    top = write_reproduction_report(tmp_path, name="demo2026", paper="a paper", published={"prior": 0.3}, n_boot=10)
+    def published_cells(page: str) -> list[tuple[str, str, str]]:
+        head = re.search(r'<table id="headline".*?</table>', page, re.S)[0]
+        rows = [re.findall(r"<td[^>]*>(.*?)</td>", r) for r in re.findall(r"<tr[^>]*>(.*?)</tr>", head, re.S)[1:]]
+        assert len(rows) == 12 and {r[0] for r in rows} == {"a", "b"}  # 2 folders x 3 pipelines x 2 metrics
+        return [(r[0], r[1], r[2]) for r in rows if r[8]]  # results, pipeline, metric where a figure is set
+
+    top = write_reproduction_report(tmp_path, name="demo2026", paper="a paper", published={"prior": 0.3},
+                                    published_tasks=("demo/material",), n_boot=10)
     assert top == tmp_path / "report.html"
-    page = top.read_text()
-    head = re.search(r'<table id="headline".*?</table>', page, re.S)[0]
-    assert head.count("<tr") == 1 + 12 and ">a<" in head and ">b<" in head  # 2 folders x 3 pipelines x 2 metrics
-    assert "0.300" in head  # the published figure beside our number
+    # beside the headline metric of the named task only, never beside f1_macro
+    assert published_cells(top.read_text()) == [("a", "prior", "accuracy"), ("b", "prior", "accuracy")]
+    top = write_reproduction_report(tmp_path, name="demo2026", paper="a paper", published={"prior": 0.3}, n_boot=10)
+    assert published_cells(top.read_text()) == []  # two folders and no task named: not guessed
     assert (tmp_path / "a" / "report.html").is_file() and (tmp_path / "b" / "scores.png").is_file()
     assert write_reproduction_report(tmp_path / "empty", name="x", paper="y") is None
 
