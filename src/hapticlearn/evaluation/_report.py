@@ -49,10 +49,10 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
 
     ``scores.png`` (the headline metric per pipeline with its CI, chance and majority lines; the CI over test
     objects where ``summary`` has one; ``scores_<metric>.png`` for the other metrics), ``confusion.png`` for a
-    single-label or graded task (a panel per pipeline: pooled test folds, normalised per true class, counts in the
-    cells), ``per_label_f1.png`` for multilabel tasks, and ``touches.png`` (the headline metric against touches at
-    test) where pipelines are named ``<name>/<touches>`` for two or more touch counts. Without matplotlib: a
-    warning and no figures.
+    single-label or graded task (a panel per pipeline, two per row, at most the 4 best: pooled test folds,
+    normalised per true class, counts in the cells), ``per_label_f1.png`` for multilabel tasks, and
+    ``touches.png`` (the headline metric against touches at test) where pipelines are named ``<name>/<touches>``
+    for two or more touch counts. Without matplotlib: a warning and no figures.
     """
     try:
         from ..plotting import plot_confusion, plot_label_f1, plot_scores, save_figure
@@ -79,11 +79,15 @@ def results_figures(results: Results, out_dir: str | os.PathLike, *, summary: pd
 
         shown = _best(table, frame["metric"].iloc[0], pipelines, MAX_CONFUSIONS)
         width, height = confusion_size(record["classes"])
-        fig, axes = pyplot().subplots(1, len(shown), figsize=(width * len(shown), height), layout="constrained",
+        cols = min(2, len(shown))
+        rows = -(-len(shown) // cols)
+        fig, axes = pyplot().subplots(rows, cols, figsize=(width * cols, height * rows), layout="constrained",
                                       squeeze=False)
+        for ax in axes.ravel()[len(shown):]:
+            ax.set_axis_off()
         if len(shown) < len(pipelines):
             fig.suptitle(f"the {len(shown)} best of {len(pipelines)} pipelines by {frame['metric'].iloc[0]}")
-        for ax, name in zip(axes[0], shown, strict=True):
+        for ax, name in zip(axes.ravel(), shown, strict=False):
             y_true, y_pred, _ = results.pooled_predictions(name, "")
             plot_confusion(y_true, y_pred, labels=record["classes"], ax=ax,
                            title=f"{name}: pooled test folds ({len(y_true)} trials, {record['task']['data']} data)")

@@ -113,5 +113,4 @@ def test_confusion_shows_the_best_four_of_many_pipelines(tmp_path):
     from matplotlib.image import imread
 
     height, width = imread(tmp_path / "confusion.png").shape[:2]
-    assert width > 3 * height  # four panels side by side, not five
-    assert width < 5 * height
+    assert 1.0 < width / height < 1.5  # four panels in a 2 x 2 grid, not five in three rows
