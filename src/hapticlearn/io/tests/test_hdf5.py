@@ -394,7 +394,8 @@ def test_dangling_link_and_duplicate_column_name(tmp_path):
         f["arrays/s0000002"] = h5py.SoftLink("/nowhere")
 
     _edit(path, dangle)
-    with pytest.raises(FormatError, match="l.h5: trial 'cork_t00', EP 'slide', modality 'gripper' \\[arrays/s0000002\\]: missing"):
+    message = "l.h5: trial 'cork_t00', EP 'slide', modality 'gripper' \\[arrays/s0000002\\]: missing"
+    with pytest.raises(FormatError, match=message):
         read_trialset(path)
     path = _v1_fixture_contents().save(tmp_path / "c.h5")
     _edit(path, lambda f: f["objects/column_names"].__setitem__(1, b"category"))
