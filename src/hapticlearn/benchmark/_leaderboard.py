@@ -111,6 +111,10 @@ def _plot_task(rows: pd.DataFrame, path: Path) -> Path:
 
     first = rows.iloc[0]
     table = rows.rename(columns={"score": "mean"}).assign(label="")
+    # the score is a mean over folds, the CI a bootstrap of the pooled predictions: where the two estimates differ
+    # (one object per fold) the drawn interval is widened to reach the score; the tables keep the CI as computed
+    table["ci_low"] = np.fmin(table["ci_low"], table["mean"])
+    table["ci_high"] = np.fmax(table["ci_high"], table["mean"])
     table["pipeline"] = [p + (" (leaky)" if leak else "") for p, leak in zip(table["pipeline"], table["leaky"])]
     base = pd.DataFrame({"pipeline": ["chance", "majority"], "metric": first["metric"], "label": "",
                          "mean": [first["chance"], first["majority"]], "ci_low": np.nan, "ci_high": np.nan})
