@@ -12,8 +12,9 @@ the process is counted rather than fatal. Every read is classified:
 - ``undocumented``: any other exception;
 - ``silent``: read without error but different from the original (an invalid file accepted);
 - ``crash``: the worker process died;
-- ``v1_unchecksummed``: a byte flip in the schema-1 file read as different samples: version 1 has no
-  checksums (the reason for version 2), so this is a known limit, counted apart.
+- ``v1_unchecksummed``: a byte flip (or an image row added or dropped) in the schema-1 file read as
+  different data: version 1 has no checksums and no stored image shapes (the reason for version 2), so
+  this is a known limit, counted apart.
 
 Profile from ``HAPTICLEARN_FUZZ_PROFILE``: ``fast`` (default, in ``make test``: 250 fixed-seed cases; asserts
 zero undocumented, silent and crash) or ``long`` (``make fuzz``: 10,000 cases; prints the counts, same asserts).
@@ -332,8 +333,12 @@ def test_corrupted_files_give_format_error(corpus, case):
     target.unlink()
     for outcome in outcomes:
         label = outcome.split("=")[0]
-        if label == "silent" and kind == "flip" and base == len(corpus["bases"]) - 1:
-            label = "v1_unchecksummed"  # schema 1 has no checksums: flipped sample bytes cannot be seen
+        image_rows = kind == "edit" and arg[1] in ("drop_row", "extra_row") and "images" in description
+        v1_blind = kind == "flip" or image_rows
+        if label == "silent" and base == len(corpus["bases"]) - 1 and v1_blind:
+            # schema 1 has no checksums and stores no image shapes: a flipped sample byte or an image with
+            # one row more or less is a different valid version-1 file, not a detectable error
+            label = "v1_unchecksummed"
         corpus["counts"][label] += 1
         if label in ("undocumented", "silent", "crash"):
             corpus["examples"].setdefault(f"{label}: {description}", outcome)
