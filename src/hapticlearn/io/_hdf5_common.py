@@ -112,6 +112,25 @@ def check_stored(ds: h5py.Dataset, path: str, where: str, checksummed: bool = Tr
         seen.add(place)
 
 
+def check_not_fill(ds: h5py.Dataset, data: np.ndarray, path: str, where: str) -> None:
+    """If ``data`` is all fill value (zeros, empty strings), make sure each chunk is really stored.
+
+    Some damaged chunk indexes list a chunk that HDF5's read path cannot find; it then returns fill values
+    without an error. Reading each chunk's raw bytes finds out (done only for all-fill data: cheap).
+    """
+    if not data.size or ds.chunks is None or not bool((data == np.zeros((), data.dtype)).all()):
+        return
+    grid = [-(-n // c) for n, c in zip(ds.shape, ds.chunks)]
+    for place in np.ndindex(*grid):
+        coord = tuple(p * c for p, c in zip(place, ds.chunks))
+        try:
+            ds.id.read_direct_chunk(coord)
+        except Exception as err:
+            raise FormatError(
+                f"{path}: {where}: chunk at {coord} cannot be read ({err}; damaged chunk index)"
+            ) from None
+
+
 def read_checked(
     ds: h5py.Dataset, shape: tuple, dtype: np.dtype, role: str, path: str, where: str, checksummed: bool
 ) -> np.ndarray:
@@ -127,6 +146,7 @@ def read_checked(
     out = np.empty(shape, dtype=dtype)
     if out.size:
         dsid.read(h5s.ALL, h5s.ALL, out)
+        check_not_fill(ds, out, path, where)
     return check_array(out, role, path, where)
 
 

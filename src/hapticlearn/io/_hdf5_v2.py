@@ -16,7 +16,16 @@ import pandas as pd
 from .._trial import Signal, Trial, _materialise
 from .._trialset import TrialSet
 from .._version import __version__
-from ._hdf5_common import FORMAT_NAME, FormatError, H5LazyArray, bounded_json, check_stored, guard, read_checked
+from ._hdf5_common import (
+    FORMAT_NAME,
+    FormatError,
+    H5LazyArray,
+    bounded_json,
+    check_not_fill,
+    check_stored,
+    guard,
+    read_checked,
+)
 
 __all__ = ["write_v2", "read_v2", "escape_column"]
 
@@ -181,6 +190,8 @@ class _Reader:
         with guard(self.path, name):
             check_stored(ds, self.path, name)
             values = ds[()]
+            if isinstance(values, np.ndarray):
+                check_not_fill(ds, values, self.path, name)
         if not isinstance(values, np.ndarray) or values.ndim != 1:
             raise self.fail(name, f"must be a 1-D column, got shape {np.shape(values)}")
         if values.dtype.kind not in kinds:
