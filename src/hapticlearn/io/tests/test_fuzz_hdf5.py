@@ -25,6 +25,7 @@ from __future__ import annotations
 import collections
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -181,7 +182,7 @@ def _edit(f: h5py.File, name: str, op: str, k: int) -> bool:
     """Apply ``op`` to dataset ``name``; False when it does not apply (the case is then a plain read)."""
     ds = f[name]
     values = ds[()]
-    is_column = "/columns/" in name
+    is_column = "/columns/" in name or re.search(r"^objects/c\d{4}$|^multilabels/.+/c\d{4}$", name) is not None
     if op == "delete":
         del f[name]
     elif op == "dangling_link":
