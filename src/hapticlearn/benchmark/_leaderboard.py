@@ -165,7 +165,7 @@ def _write_html(board: pd.DataFrame, md: str, figures: list[Path], record: dict,
               for task, rows in board.groupby("task", sort=False)]
     return write_report(
         out, title="hapticlearn benchmark", headline=headline, warnings=warnings, tables=tables,
-        figures=[(f.stem, f) for f in figures], data=kinds[0] if len(kinds) == 1 else None,
+        figures=[(f.stem, f.resolve()) for f in figures], data=kinds[0] if len(kinds) == 1 else None,
         protocol="each task's honest protocol (objects held out wherever the corpus allows; see each table)",
         meta={"seed": record.get("seed"), "wall_s": round(total.get("wall_s", float("nan")), 1),
               "cpu_s": round(total.get("cpu_s", float("nan")), 1), "fast": record.get("config", {}).get("fast")},
