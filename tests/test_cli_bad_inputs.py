@@ -179,23 +179,17 @@ CASES = [
     ("info-truncated", _info("truncated_h5"), r"truncated.h5"),
     ("info-text", _info("text_h5"), r"text.h5"),
     ("info-plain-hdf5", _info("plain_h5"), r"plain.h5"),
-    pytest.param("info-folder", lambda tmp, _: ["info", tmp], r"not an HDF5 file", marks=pytest.mark.xfail(
-        strict=True, reason="FORMAT: the FormatError for a folder carries h5py's multi-line message (two lines)")),
+    ("info-folder", lambda tmp, _: ["info", tmp], r"not an HDF5 file"),
     ("info-bit-flipped", _info("flipped_h5"), r"flipped.h5"),
     # -- other commands -----------------------------------------------------------------------------------------
     ("import-missing-folder", lambda tmp, _: ["import", "csv", tmp / "nope", "--out", tmp / "x.h5"],
      r"nope: not a folder"),
     pytest.param("import-mapping-python-tag", lambda tmp, _: [
         "import", "csv", tmp, "--out", tmp / "x.h5", "--mapping",
-        _write(tmp / "map.yaml", "a: !!python/object/apply:os.system [ls]\n")], r"map.yaml:1:4: tag",
-        marks=pytest.mark.xfail(
-        strict=True, reason="IMPORT: io/_import_mapping.py reads the mapping with yaml.safe_load, whose error has 4 "
-        "lines; hapticlearn.utils._yaml.load_yaml gives one naming file, line and tag")),
+        _write(tmp / "map.yaml", "a: !!python/object/apply:os.system [ls]\n")], r"map.yaml:1:4: tag"),
     ("datasets-verify-unknown", _cmd("datasets", "verify", "nosuch"), r"unknown dataset 'nosuch'"),
     pytest.param("reproduce-data-missing", lambda tmp, _: ["reproduce", "chu2013", "--data-home", tmp / "none", "--out",
-                                                           tmp / "r"], r"not found", marks=pytest.mark.xfail(
-        strict=True, reason="DATASETS: DatasetNotFoundError's message lists the missing files on ~20 lines, and "
-        "cli._util.fail prints messages as they are")),
+                                                           tmp / "r"], r"not found"),
     # -- tune configs -------------------------------------------------------------------------------------------
     ("tune-python-tag", _tune("estimator: !!python/name:os.system\n"), r"t.yaml:1:12: tag .*python/name"),
     ("tune-syntax", _tune("estimator: [\n"), r"t.yaml:2:1: not valid YAML"),

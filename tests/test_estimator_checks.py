@@ -49,6 +49,7 @@ from hapticlearn.preprocessing import (
     BaselineZeroing,
     Blot,
     CentreCrop,
+    ContactSegmenter,
     ElectrodePCA,
     FingerConcatenation,
     FixedLengthResampler,
@@ -104,6 +105,7 @@ TRIALSET_ESTIMATORS = [
     FingerConcatenation(),
     HapticImage(layout="custom", rows=("PDC", "TDC"), n_timepoints=8, eps=("squeeze", "hold"), resample="linear"),
     TrimCompress(n_timepoints=8),
+    ContactSegmenter(ep="hold", threshold=5.0),
 ]
 
 #: Image transformers: arrays ``(n_images, height, width[, 3])``, lists of images, TrialSet images.
@@ -336,6 +338,7 @@ CONTRACT_CHECKS = [
 NOT_APPLICABLE = {
     ("Blot", "check_rows_do_not_interact"): "the images of one call draw their blots from one seeded stream, in order",
     ("ForceNorm", "trialset"): "the instance checked names its channels by index, as arrays need",
+    ("ContactSegmenter", "check_rows_do_not_interact"): "one recording gives any number of episodes (rows out != in)",
 }
 
 

@@ -54,7 +54,8 @@ def run_demo(
         "n_train_trials": int(len(train)),
         "n_test_trials": int(len(test)),
         "accuracy": float(accuracy_score(y[test], pred)),
-        "chance": float(np.max(np.unique(y[test], return_counts=True)[1]) / len(test)),
+        "chance": 1 / len(np.unique(y)),  # uniform guessing over the classes
+        "majority": float(np.max(np.unique(y[test], return_counts=True)[1]) / len(test)),  # the largest test class
         "per_class": {
             str(c): {"precision": float(p[i]), "recall": float(r[i]), "f1": float(f1[i]), "support": int(support[i])}
             for i, c in enumerate(classes)

@@ -136,8 +136,8 @@ def register(app: typer.Typer) -> None:
             "pipeline": " → ".join(report["config"]["pipeline"]),
             "metric": "accuracy",
             "mean": report["accuracy"],
-            "chance": 1 / len(report["classes"]),  # uniform guessing
-            "majority": report["chance"],  # the report's "chance" is the most frequent test class's share
+            "chance": report["chance"],  # uniform guessing
+            "majority": report["majority"],  # the most frequent test class's share
             "leaky": report["leaky"],
         }
         caption = (f"simulated data ({report['data']}); trained on {report['n_train_objects']} objects, "

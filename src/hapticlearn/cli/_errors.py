@@ -61,8 +61,10 @@ def describe(err: BaseException) -> tuple[str, int]:
 
 def report(err: BaseException) -> int:
     """Print ``err`` as one line on stderr; returns its exit code."""
+    from ..utils._logging import stop_bars
     from ._util import err_console
 
+    stop_bars()  # the error on a clean line, not under a bar whose loop raised
     message, code = describe(err)
     err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True, markup=True)
     return code

@@ -8,7 +8,13 @@ from typing import Annotated
 
 import typer
 
+from ._errors import describe
 from ._util import Overwrite, console, fail
+
+
+def _message(err: Exception) -> str:
+    """A KeyError's own text (a missing trial), else the one line every command prints for ``err``."""
+    return str(err.args[0]) if isinstance(err, KeyError) and err.args else describe(err)[0]
 
 _FILE = Annotated[Path, typer.Argument(help="A hapticlearn HDF5 TrialSet file (.h5).")]
 
@@ -65,7 +71,7 @@ def register(app: typer.Typer) -> None:
         try:
             fig = trials.plot(key, eps=ep, modalities=modality, baseline=_baseline(baseline, no_baseline))
         except (KeyError, IndexError, ValueError) as err:
-            fail(f"{file}: {err.args[0] if err.args else err}")
+            fail(f"{file}: {_message(err)}")
         path = save_figure(fig, out, dpi=dpi, overwrite=True)
         console.print(f"wrote {path}", highlight=False, soft_wrap=True)
 
@@ -95,7 +101,7 @@ def register(app: typer.Typer) -> None:
         except FileExistsError:
             fail(f"{out} exists; pass --overwrite to replace it")
         except (KeyError, IndexError, ValueError) as err:
-            fail(f"{file}: {err.args[0] if err.args else err}")
+            fail(f"{file}: {_message(err)}")
         shown = len(select) if select else min(len(trials), max_trials)
         console.print(f"wrote {path} ({shown} of {len(trials)} trials; open it in a browser)", highlight=False,
                       soft_wrap=True)

@@ -100,7 +100,7 @@ def _parse_options(pairs: list[str], allowed: dict[str, inspect.Parameter], name
     Values are read as YAML and checked against the option's default: a bool option takes only true/false, an
     int option only an integer, a tuple option (by default or annotation) a list, or one item as a 1-tuple.
     """
-    import yaml
+    from ..utils._yaml import ConfigError, load_yaml
 
     options = {}
     for pair in pairs:
@@ -111,9 +111,9 @@ def _parse_options(pairs: list[str], allowed: dict[str, inspect.Parameter], name
         if key not in allowed:
             fail(f"--option {key!r}: {name} has no such option; it has {sorted(allowed) or 'none'}")
         try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError as err:
-            fail(f"--option {key}: {text!r} is not a YAML value ({err.__class__.__name__})")
+            value = load_yaml(f"--option {key}", text=text)
+        except ConfigError as err:
+            fail(f"--option {key}: {text!r} is not a plain YAML value ({err})")
         default = allowed[key].default
         if isinstance(default, (tuple, list)) or "tuple" in str(allowed[key].annotation):
             value = tuple(value) if isinstance(value, list) else (value,)

@@ -105,7 +105,8 @@ def debug_enabled() -> bool:
 def fail(message: str) -> NoReturn:
     """Print ``message`` to stderr and exit with code 1."""
     stop_bars()  # the error on a clean line, not under a bar whose loop raised
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    message = " ".join(str(message).split())  # one line, whatever the exception's text held
+    err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True, markup=True)
     raise typer.Exit(code=1)
 
 

@@ -121,7 +121,7 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
 
     def _to_array(self, X, n_timepoints=None) -> np.ndarray:
         if isinstance(X, TrialSet):
-            return X.to_array(self.eps_, self.modalities_, n_timepoints=n_timepoints, align="resample")
+            return X.to_array(self.eps_, self.modalities_, n_timepoints=n_timepoints, align="resample", antialias=True)
         X = X if issparse(X) else np.asarray(X)
         if X.ndim < 3:  # a univariate collection (n_cases, n_timepoints), as in aeon
             X = check_array(X, dtype=np.float64)[:, np.newaxis, :]
@@ -131,7 +131,7 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
         self._validate_params()
         if isinstance(X, TrialSet):
             self.eps_ = list(self.eps) if self.eps is not None else X._common([t.eps for t in X], "EP")
-            _, names = X.to_array(self.eps_, self.modalities, n_timepoints=2, return_names=True)
+            _, names = X.to_array(self.eps_, self.modalities, n_timepoints=2, return_names=True, antialias=False)
             self.modalities_ = list(dict.fromkeys(n.split("/")[1] for n in names))
             self.channel_names_ = names
         else:

@@ -28,9 +28,14 @@ def load_mapping(mapping: str | Path | Mapping[str, Any] | None) -> tuple[dict[s
         if path.suffix.lower() == ".json":
             data = json.loads(text)
         else:
-            import yaml
+            from ..utils._yaml import ConfigError, load_yaml
 
-            data = yaml.safe_load(text)
+            try:
+                data = load_yaml(path, text=text)  # plain data only, alias budget, one-line errors
+            except ConfigError as err:
+                raise ImportValidationError(path, None, "", f"cannot parse the mapping: {err}") from None
+    except ImportValidationError:
+        raise
     except (OSError, UnicodeDecodeError, ValueError) as err:
         raise ImportValidationError(path, None, "", f"cannot read the mapping: {err}") from None
     except Exception as err:  # yaml.YAMLError and its subclasses

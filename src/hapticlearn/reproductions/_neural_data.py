@@ -34,7 +34,7 @@ def _nico_from_trials(trials) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     from ..preprocessing import ForceNorm, SignalMinMaxScaler
 
     scaled = make_pipeline(ForceNorm(), SignalMinMaxScaler(feature_range=(-1.0, 1.0))).fit_transform(trials)
-    X = scaled.to_array(eps="squeeze", modalities="nico_hand", n_timepoints=52)
+    X = scaled.to_array(eps="squeeze", modalities="nico_hand", n_timepoints=52, antialias=True)
     if X.shape[1:] != (8, 52):
         raise ValueError(f"expected 8 x 52 squeezes (7 channels and the force norm), got {X.shape[1:]}")
     return np.asarray(X, dtype=np.float32), np.asarray(trials.groups), np.asarray(trials.trial_ids)
@@ -131,7 +131,7 @@ def mmm_tactile(trials, preset: str, fit_rows=None) -> np.ndarray:
     if preset == "phac2":
         fit = trials if fit_rows is None else trials[np.asarray(fit_rows)]
         return haptic_image_pipeline("32x150").fit(fit).transform(trials).astype(np.float32)
-    return np.asarray(trials.to_array(eps="grasp", n_timepoints=300), dtype=np.float32)
+    return np.asarray(trials.to_array(eps="grasp", n_timepoints=300, antialias=True), dtype=np.float32)
 
 
 def load_mmm_pairs(

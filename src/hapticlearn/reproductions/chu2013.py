@@ -226,7 +226,7 @@ def run_synthetic(
     simulated = trials.provenance.get("source") == "hapticlearn.sim.simulate"
     eps = [e for e in _PHAC_EPS if e in trials.eps]
     n_tp = 10 if fast else 25
-    X_raw, names = trials.to_array(eps, n_timepoints=n_tp, return_names=True)
+    X_raw, names = trials.to_array(eps, n_timepoints=n_tp, return_names=True, antialias=True)
     stats = PHACStaticFeatures(eps=eps)  # the 47 static features per EP of paper 004 (modern mode)
     X_static = stats.fit_transform(trials)  # trial by trial, label-free: computed once for every fold
     ep_cols = ep_columns_from_names([n.replace("__", "/", 1) for n in stats.get_feature_names_out()])

@@ -73,6 +73,7 @@ def _features(trials, baseline, seed: int) -> dict[str, Any]:
     """Zernike vectors of every touch disc and SIFT descriptors of every photo and of its blotted copy (stateless)."""
     from ..features import ZernikeMoments, keypoint_descriptors
     from ..preprocessing import Blot, TouchDisc
+    from ..utils._logging import progress
 
     discs = TouchDisc(baseline=baseline, crop=CROP, image="tactile").transform(trials)
     keys = [(o, v) for o, views in trials.object_images.items() for v in views]
@@ -80,8 +81,9 @@ def _features(trials, baseline, seed: int) -> dict[str, Any]:
     return {
         "touch": ZernikeMoments(degree=15).fit_transform(discs),
         "keys": keys,
-        "sift": [keypoint_descriptors(p) for p in photos],
-        "blotted": [keypoint_descriptors(p) for p in Blot(coverage=0.2, random_state=seed).transform(photos)],
+        "sift": [keypoint_descriptors(p) for p in progress(photos, desc="SIFT descriptors")],
+        "blotted": [keypoint_descriptors(p) for p in progress(Blot(coverage=0.2, random_state=seed).transform(photos),
+                                                              desc="SIFT descriptors (blotted)")],
     }
 
 

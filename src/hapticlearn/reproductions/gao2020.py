@@ -79,7 +79,7 @@ def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = Fal
     trials = _load(data, fast)
     X = {
         "static": PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None).fit_transform(trials),
-        "minirocket": trials.to_array(["slide"], ["biotac0"], n_timepoints=N_TIMEPOINTS),
+        "minirocket": trials.to_array(["slide"], ["biotac0"], n_timepoints=N_TIMEPOINTS, antialias=True),
     }
     pipelines = {
         "static": make_classifier("random_forest", random_state=seed, n_estimators=100 if fast else 300),

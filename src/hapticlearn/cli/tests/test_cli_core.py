@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from hapticlearn import __version__, read_trialset
@@ -57,17 +58,18 @@ def test_demo_writes_report_and_figure(tmp_path):
     result = runner.invoke(app, ["demo", "--out", str(out), "--seed", "3"])
     assert result.exit_code == 0, result.output
     report = json.loads((out / "report.json").read_text())
-    for key in ("task", "split", "n_train_objects", "n_test_objects", "accuracy", "chance", "per_class"):
+    for key in ("task", "split", "n_train_objects", "n_test_objects", "accuracy", "chance", "majority", "per_class"):
         assert key in report
     assert report["leaky"] is False and report["config"]["seed"] == 3
-    assert report["accuracy"] > report["chance"] + 0.2
+    assert report["accuracy"] > report["majority"] + 0.2
+    assert report["chance"] == pytest.approx(1 / len(report["classes"]))
     assert set(report["per_class"]) == set(report["classes"])
     assert not set(report["test_objects"]) & set(report.get("train_objects", []))
     assert (out / "confusion_matrix.png").stat().st_size > 1000
     text = " ".join(result.output.split())
     n_classes = len(report["classes"])
     # the headline row: accuracy, uniform chance, the majority class's share of the test trials
-    assert f"accuracy {report['accuracy']:.3f} {1 / n_classes:.3f} {report['chance']:.3f}" in text, text
+    assert f"accuracy {report['accuracy']:.3f} {1 / n_classes:.3f} {report['majority']:.3f}" in text, text
     assert f"tested on {report['n_test_objects']} unfelt objects" in text and "simulated data" in text
     refused = runner.invoke(app, ["demo", "--out", str(out)])  # the default never overwrites
     assert refused.exit_code == 1 and "exists; pass --overwrite" in refused.output

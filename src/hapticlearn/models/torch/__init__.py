@@ -8,7 +8,7 @@ Nothing outside this subpackage imports torch; ``import hapticlearn.models.torch
 from ._efficientnet import EfficientNetLite0, load_efficientnet_lite0
 from ._efficientnet_embedding import EfficientNetEmbedding
 from ._engine import InvLR, MultiHeadLoss, TorchClassifier, TorchPreset, count_parameters, resolve_device
-from ._export import ESTIMATORS, NETWORKS, OnnxModel, export_onnx, load_model, save_model
+from ._export import ESTIMATORS, NETWORKS, ModelFileError, OnnxModel, export_onnx, load_model, save_model
 from ._fusion_nets import DeepFusionNet
 from ._haptic_image_cnn import HAPTIC_IMAGE_HEADS, HapticImageCNN
 from ._multitask import MultitaskClassifier
@@ -64,6 +64,7 @@ __all__ = [
     "OnnxModel",
     "export_onnx",
     "load_model",
+    "ModelFileError",
     "save_model",
     "TABLE_I_SPACES",
     "tune",
