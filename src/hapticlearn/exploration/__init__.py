@@ -8,7 +8,7 @@ objects (:func:`evaluate_exploration`: score against EPs used, cost to reach a c
 """
 
 from ._belief import EPBeliefModel, entropy_bits
-from ._data import phac2_recordings, simulated_phac_recordings, vt60_recordings
+from ._data import phac2_recordings, pr2_hold_recordings, simulated_phac_recordings, vt60_recordings
 from ._env import REWARDS, ExplorationEnv
 from ._episodes import Episode, run_episode
 from ._evaluate import ExplorationClassifier, ExplorationResults, evaluate_exploration
@@ -39,6 +39,7 @@ __all__ = [
     "evaluate_exploration",
     "make_policy",
     "phac2_recordings",
+    "pr2_hold_recordings",
     "plot_exploration",
     "run_episode",
     "simulated_phac_recordings",

@@ -4,6 +4,8 @@
   tap) as sources, each one recording of 47 static features; target the 24 adjectives.
 * VT60 (real): one case per object, sources ``touch`` (its 11 touches, Zernike moments of the dome disc) and
   ``look`` (its 10 photos, HSV colour histograms); target the class.
+* PR2 HOLD (real, 6 objects x 10 Static Holds): one case per object, one source ``hold`` with its 10 recorded
+  holds (47 modern PHAC static features each): hold again or stop; target the 24 adjectives.
 * Simulated PHAC (:func:`~hapticlearn.exploration.simulated_recordings`): one case per trial, the five EPs.
 """
 
@@ -14,7 +16,7 @@ import numpy as np
 from .._multimodal import MultimodalArrays
 from ..evaluation import TaskData
 
-__all__ = ["phac2_recordings", "simulated_phac_recordings", "vt60_recordings"]
+__all__ = ["phac2_recordings", "pr2_hold_recordings", "simulated_phac_recordings", "vt60_recordings"]
 
 #: VT60's dome disc (the source's crop of its 480 x 640 touch images), as in paper 002's reproduction
 _VT60_CROP = ((9, 420), (9, 420))
@@ -28,6 +30,36 @@ def phac2_recordings(data_home=None) -> TaskData:
     X = MultimodalArrays({ep: feats.static_features(ep).to_numpy(dtype=float)[:, None, :] for ep in feats.eps.index})
     classes = np.asarray(feats.adjective_names, dtype=object)
     return TaskData(X, feats.labels(), classes, feats.groups, feats.trial_ids, source=feats)
+
+
+def pr2_hold_recordings(data_home=None) -> TaskData:
+    """The 6 HOLD objects as replay cases: ``X["hold"]`` ``(6, 10, 46)``, each object's holds in run order.
+
+    The 47 modern PHAC static features of each hold, less the vertical travel (the excerpts hold no tool height,
+    so that column is NaN in every trial).
+    """
+    import warnings
+
+    from ..datasets import load_pr2_biotac_hold
+    from ..features import PHACStaticFeatures
+
+    trials = load_pr2_biotac_hold(data_home=data_home)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "no tool-frame height", RuntimeWarning)
+        features = PHACStaticFeatures(eps=["hold"]).fit_transform(trials)  # per trial, label-free
+    features = features[:, ~np.isnan(features).all(axis=0)]
+    groups = np.asarray(trials.groups)
+    objects = list(dict.fromkeys(groups))
+    n = max(int((groups == o).sum()) for o in objects)
+    arr = np.full((len(objects), n, features.shape[1]), np.nan)
+    for i, o in enumerate(objects):
+        rows = features[groups == o]
+        arr[i, : len(rows)] = rows
+    table = trials.multilabels["adjectives"]
+    ids = np.asarray(objects, dtype=object)
+    y = table.loc[objects].to_numpy(dtype=int)
+    return TaskData(MultimodalArrays({"hold": arr}), y, np.asarray(table.columns, dtype=object), ids, ids,
+                    source=trials)
 
 
 def vt60_recordings(data_home=None, *, touch: bool = True, look: bool = True) -> TaskData:

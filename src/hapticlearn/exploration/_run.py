@@ -55,6 +55,12 @@ def _vt60(data_home=None, fast=False, seed=0):
     return vt60_recordings(data_home)
 
 
+def _pr2_hold(data_home=None, fast=False, seed=0):
+    from ._data import pr2_hold_recordings
+
+    return pr2_hold_recordings(data_home)
+
+
 def _sim_phac(data_home=None, fast=False, seed=0):
     from ._data import simulated_phac_recordings
 
@@ -77,6 +83,9 @@ EXPLORE_TASKS: dict[str, _ExploreTask] = {
     "vt60/category": _ExploreTask(
         _vt60, ("touch",), None,
         "stopping when confident reaches the 11-touch accuracy with fewer touches on average than a fixed count"),
+    "pr2-hold/adjectives": _ExploreTask(
+        _pr2_hold, ("hold",), None,
+        "stopping when confident reaches the 10-hold F1 with fewer holds on average than a fixed count"),
     "sim-phac/adjectives": _ExploreTask(
         _sim_phac, None,
         lambda data, seed: ObjectGroupKFold(5 if len(np.unique(data.groups)) >= 30 else 3, random_state=seed),
@@ -117,7 +126,7 @@ def goal_check(res: ExplorationResults, task: str) -> dict[str, Any]:
     metric = res.record["scoring"][0]
     final = res.final[res.final["metric"] == metric].set_index("policy")
     n_sources = len(res.record["sources"])
-    if task.startswith("vt60"):
+    if task.startswith(("vt60", "pr2-hold")):  # one source: recording again or stopping
         touch_all, stop = final.loc["fixed"], final.loc["fixed_stop"]
         curve = res.curves[(res.curves["policy"] == "fixed") & (res.curves["metric"] == metric)].set_index("budget")
         # the fixed count a stopping rule must beat: the smallest count whose accuracy is at least the stop's

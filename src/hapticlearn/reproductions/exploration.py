@@ -5,10 +5,11 @@ and names adaptive choice as future work; paper 002 shows accuracy rising touch 
 held-out objects, the papers' fixed order, a random order and greedy expected information gain over a Bayesian
 posterior (calibrated per-EP classifiers fitted on training objects), each also with a stopping rule, on
 
-* ``phac2/adjectives`` (real, Penn features: squeeze, hold, slow and fast slide; 5-fold object-grouped CV), and
-* ``vt60/category`` (real: 11 touches and 10 photos per object; one instance per class held out per fold),
+* ``phac2/adjectives`` (real, Penn features: squeeze, hold, slow and fast slide; 5-fold object-grouped CV),
+* ``vt60/category`` (real: 11 touches and 10 photos per object; one instance per class held out per fold), and
+* ``pr2-hold/adjectives`` (real: 10 Static Holds per object, hold again or stop; leave-one-object-out),
 
-into ``out/<task>/`` (results.json, episodes.csv, curve.png, report.html) and ``out/results.json`` with both goal
+into ``out/<task>/`` (results.json, episodes.csv, curve.png, report.html) and ``out/results.json`` with the goal
 checks. See :mod:`hapticlearn.exploration._run` for the protocols and ``docs/exploration.md`` for the method.
 """
 
@@ -21,19 +22,19 @@ from ._registry import check_out_dir, register
 
 __all__ = ["TASKS", "run"]
 
-TASKS = ("phac2/adjectives", "vt60/category")
+TASKS = ("phac2/adjectives", "vt60/category", "pr2-hold/adjectives")
 
 
 @register(
     "exploration",
     paper="004 (future work: adaptive EPs), 002 (accuracy touch by touch); issue 19",
     description="Fixed-order, random and greedy information-gain exploration with stopping rules, on held-out "
-    "objects of PHAC-2 (Penn features, 4 EPs) and VT60 (touch again or look).",
-    default_data="phac2-penn-bolt-features, vt60-visuotactile",
+    "objects of PHAC-2 (Penn features, 4 EPs), VT60 (touch again or look) and the PR2 HOLD trials (hold again).",
+    default_data="phac2-penn-bolt-features, vt60-visuotactile, pr2-biotac-hold-6obj",
 )
 def run(out_dir, *, data=None, fast: bool = False, seed: int = 0, overwrite: bool = False,
         tasks: list[str] | None = None, min_gain: float = 0.01, max_entropy: float = 0.2) -> dict[str, Any]:
-    """Run every task of ``tasks`` (default both) into ``out_dir/<task>``; ``data`` is the data home.
+    """Run every task of ``tasks`` (default all three) into ``out_dir/<task>``; ``data`` is the data home.
 
     ``fast``: PHAC-2 on 20 of its 60 objects only (VT60 is always whole: its features are the slow part).
     """

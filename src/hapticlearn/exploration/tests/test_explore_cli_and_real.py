@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from hapticlearn.cli import app
-from hapticlearn.exploration import phac2_recordings, vt60_recordings
+from hapticlearn.exploration import phac2_recordings, pr2_hold_recordings, vt60_recordings
 
 
 def test_explore_lists_its_tasks_and_refuses_unknown_ones(tmp_path):
@@ -46,6 +46,16 @@ def test_phac2_replay_has_600_trials_of_4_eps(shared_datasets):
     assert data.y.shape == (600, 24) and len(np.unique(data.groups)) == 60
     feats = data.source
     np.testing.assert_array_equal(data.X["hold"][:, 0], feats.static_features("hold").to_numpy(dtype=float))
+
+
+@pytest.mark.realdata
+def test_pr2_hold_replay_has_10_holds_of_6_objects(shared_datasets):
+    data = pr2_hold_recordings(shared_datasets)
+    assert data.X.modalities == ["hold"] and data.X["hold"].shape == (6, 10, 46)  # 47 columns less the travel
+    assert not np.isnan(data.X["hold"]).any()
+    assert data.y.shape == (6, 24) and list(data.groups) == list(data.trial_ids) and len(set(data.groups)) == 6
+    table = data.source.multilabels["adjectives"]
+    np.testing.assert_array_equal(data.y, table.loc[list(data.groups)].to_numpy(dtype=int))
 
 
 @pytest.mark.realdata
