@@ -89,10 +89,15 @@ def check_stored(ds: h5py.Dataset, path: str, where: str, checksummed: bool = Tr
         return
     chunks = plist.get_chunk()
     n_filters = plist.get_nfilters()
-    must_apply = 0
-    if n_filters and plist.get_filter(n_filters - 1)[0] == h5z.FILTER_FLETCHER32:
-        must_apply = 1 << (n_filters - 1)
-    elif checksummed:
+    filters = [plist.get_filter(i) for i in range(n_filters)]
+    codes = [f[0] for f in filters]
+    for code, _, values, _ in filters:
+        if code == h5z.FILTER_SHUFFLE and tuple(values[:1]) != (ds.dtype.itemsize,):
+            raise FormatError(f"{path}: {where}: shuffle filter for {values[:1]}-byte items, the data has "
+                              f"{ds.dtype.itemsize} (damaged filter pipeline)")  # fmt: skip
+    # only a compression filter may be skipped for a chunk (HDF5 does so when it would not shrink it)
+    must_apply = sum(1 << i for i, code in enumerate(codes) if code in (h5z.FILTER_FLETCHER32, h5z.FILTER_SHUFFLE))
+    if not (codes and codes[-1] == h5z.FILTER_FLETCHER32) and checksummed:
         raise FormatError(f"{path}: {where}: has no Fletcher32 checksum filter (damaged filter pipeline)")
     grid = [-(-n // c) for n, c in zip(shape, chunks)]
     expected = int(np.prod(grid))
