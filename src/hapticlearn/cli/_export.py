@@ -1,4 +1,7 @@
-"""``hapticlearn export lerobot``: a hapticlearn file → a LeRobot-style Parquet table (``export_lerobot``)."""
+"""``hapticlearn export-lerobot``: a hapticlearn file → a LeRobot-style Parquet table (``export_lerobot``).
+
+(``hapticlearn export`` is the trained-model export to ONNX; this is the inverse of ``hapticlearn import lerobot``.)
+"""
 
 from __future__ import annotations
 
@@ -11,14 +14,7 @@ from ._util import Overwrite, console, fail
 
 
 def register(app: typer.Typer) -> None:
-    export_cli = typer.Typer(
-        name="export",
-        help="Write a hapticlearn file in another layout (the inverse of 'import').",
-        no_args_is_help=True,
-    )
-    app.add_typer(export_cli)
-
-    @export_cli.command("lerobot")
+    @app.command("export-lerobot")
     def lerobot_cli(
         path: Annotated[Path, typer.Argument(help="The hapticlearn file (.h5) to export.")],
         out: Annotated[Path, typer.Option("--out", "-o", help="The Parquet table to write (.parquet).")],

@@ -302,17 +302,17 @@ def convert_dataset(
     *,
     data_home: str | os.PathLike | None = None,
     overwrite: bool = False,
-    compression: str | None = None,
+    compression: str | None = "default",
     **kwargs: Any,
 ) -> Path:
     """Load dataset ``name`` and write it to the hapticlearn HDF5 format in one call.
+
+    ``compression`` as in :meth:`TrialSet.save` (``"default"``: the measured ``hapticlearn.io.DEFAULT_COMPRESSION``).
 
     Only datasets of kind ``"trialset"`` can be converted; the feature tables of
     ``phac2-penn-bolt-features`` are not signals (save them with ``DataFrame.to_csv``).
     The write is atomic and refuses an existing file unless ``overwrite=True``.
     """
-    from ..io import write_trialset
-
     info = get_dataset_info(name)
     if info.kind != "trialset":
         raise ValueError(
@@ -323,4 +323,4 @@ def convert_dataset(
     if path.exists() and not overwrite:  # fail before the (possibly long) load
         raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
     trials = info.loader(data_home=data_home, **kwargs)
-    return write_trialset(trials, path, overwrite=overwrite, compression=compression)
+    return trials.save(path, overwrite=overwrite, compression=compression)

@@ -31,6 +31,9 @@ from ._multilabel import binary_classifier_tags, binary_target
 
 __all__ = ["DynamicHMMClassifier", "HMMLikelihoods", "channel_groups_from_names"]
 
+#: Added to every HMM emission probability before renormalising (see :class:`HMMLikelihoods`).
+EMISSION_FLOOR = 1e-6
+
 
 def channel_groups_from_names(names: Sequence[str], *, depth: int = 2) -> dict[str, list[int]]:
     """Group ``"ep/modality/channel"`` names by their first ``depth`` parts: ``{"squeeze/biotac0": [...]}``."""
@@ -74,6 +77,9 @@ class HMMLikelihoods(TransformerMixin, BaseEstimator):
     n_init : int, default=4
         k-means restarts (Penn: 100).
     random_state : int, optional
+
+    Every emission probability is floored at :data:`EMISSION_FLOOR` (then renormalised): a symbol that a state never
+    emitted in training gets a low likelihood instead of making a test sequence impossible.
     """
 
     def __init__(
@@ -153,6 +159,10 @@ class HMMLikelihoods(TransformerMixin, BaseEstimator):
                 implementation="scaling",
             )
             hmm.fit(seqs.reshape(-1, 1), lengths=[self.n_timepoints] * len(seqs))
+            # additive smoothing: a symbol a state never emitted in training must not make a test sequence
+            # impossible (the forward pass then underflows instead of giving a low likelihood)
+            emission = hmm.emissionprob_ + EMISSION_FLOOR
+            hmm.emissionprob_ = emission / emission.sum(axis=1, keepdims=True)
             self.hmms_.append(hmm)
         self.n_features_in_ = X.shape[1]
         self.n_features_out_ = len(self.groups_)

@@ -127,9 +127,9 @@ def test_lazy_read_refuses_a_rewritten_file(tmp_path):
 @pytest.mark.parametrize(
     ("damage", "message"),
     [
-        (lambda f: f["trials/t0000000"].pop("signals"), r"trial 't0': missing 'signals'"),
-        (lambda f: f["trials/t0000000"].attrs.__setitem__("meta", "{not json"), r"trial 't0': attribute 'meta'"),
-        (lambda f: f["trials/t0000000/images"].attrs.__setitem__("names", '["gone"]'), r"images: missing 'gone'"),
+        (lambda f: f["signals"].pop("sfreq"), r"signals/sfreq: missing dataset"),
+        (lambda f: f["trials/meta"].__setitem__(0, b"{not json"), r"trials/meta: not valid JSON"),
+        (lambda f: f["arrays"].pop("s0000000"), r"arrays: \d+ datasets, the tables list \d+"),
     ],
 )
 def test_damaged_file_raises_format_error_naming_the_field(tmp_path, damage, message):

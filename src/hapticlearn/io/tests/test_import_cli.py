@@ -273,10 +273,10 @@ def test_export_lerobot_command_round_trips(tmp_path):
 
     trials = make_demo_trials(2, 2, random_state=1)
     trials.save(tmp_path / "t.h5")
-    result = runner.invoke(app, ["export", "lerobot", str(tmp_path / "t.h5"), "--out", str(tmp_path / "t.parquet")])
+    result = runner.invoke(app, ["export-lerobot", str(tmp_path / "t.h5"), "--out", str(tmp_path / "t.parquet")])
     assert result.exit_code == 0, result.output
     result = runner.invoke(app, ["import", "lerobot", str(tmp_path / "t.parquet"), "--out", str(tmp_path / "back.h5")])
     assert result.exit_code == 0, result.output
     assert list(read_trialset(tmp_path / "back.h5")) == list(read_trialset(tmp_path / "t.h5"))
-    result = runner.invoke(app, ["export", "lerobot", str(tmp_path / "t.h5"), "--out", str(tmp_path / "t.parquet")])
+    result = runner.invoke(app, ["export-lerobot", str(tmp_path / "t.h5"), "--out", str(tmp_path / "t.parquet")])
     assert result.exit_code == 1 and "exists; pass --overwrite" in result.output

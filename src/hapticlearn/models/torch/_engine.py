@@ -289,15 +289,15 @@ class TorchClassifier(ClassifierMixin, NeuralNet):
         total = self.max_epochs if epochs is None else epochs
         name = getattr(self.module, "__name__", type(self.module).__name__)
         with progress_bar(f"training {name}", total=total, verbose=False if self.verbose else None) as advance:
-            self._advance_epoch = advance
+            self._epoch_bar_ = advance  # trailing underscore: not a parameter (skorch's get_params skips it)
             try:
                 return super().fit_loop(X, y, epochs=epochs, **fit_params)
             finally:
-                self._advance_epoch = None
+                del self._epoch_bar_
 
     def on_epoch_end(self, net, **kwargs):
         super().on_epoch_end(net, **kwargs)
-        advance = getattr(self, "_advance_epoch", None)
+        advance = getattr(self, "_epoch_bar_", None)
         if advance is not None:
             advance()
 

@@ -26,7 +26,7 @@ def test_simulate_writes_the_standard_file(tmp_path):
 
 def test_simulate_reports_bad_options(tmp_path):
     result = runner.invoke(app, ["simulate", "--preset", "bogus", "--out", str(tmp_path / "x.h5")])
-    assert result.exit_code == 1 and "preset" in result.output
+    assert result.exit_code == 2 and "preset" in result.output  # a real choice: typer's usage error lists them
     result = runner.invoke(app, ["simulate", "--preset", "nico"])
     assert result.exit_code == 1 and "--out" in result.output
     result = runner.invoke(app, ["simulate", "--preset", "vt", "--size", "tiny", "--out", str(tmp_path / "x.txt")])

@@ -237,9 +237,10 @@ def test_tune_and_export_commands(tmp_path):
         f"space: table1\ndata: {{file: {tmp_path / 'arrays.npz'}}}\nn_trials: 2\n"
     )
     runner = CliRunner()
-    result = runner.invoke(app, ["tune", str(tmp_path / "search.yaml")])
+    result = runner.invoke(app, ["tune", str(tmp_path / "search.yaml"), "--json"])
     assert result.exit_code == 0, result.output
-    assert (tmp_path / "search.db").is_file() and "best_params" in result.output
+    record = json.loads(result.output[result.output.index("{"):])  # optuna logs a line before the JSON
+    assert (tmp_path / "search.db").is_file() and record["n_trials"] == 2 and set(record["best_params"])
 
     est = NicoMLPClassifier(n_units=(8, 8), max_epochs=1, validation_fraction=0, random_state=0).fit(X, y)
     save_model(est, tmp_path / "mlp")
@@ -250,5 +251,5 @@ def test_tune_and_export_commands(tmp_path):
     np.testing.assert_allclose(
         OnnxModel(tmp_path / "mlp.onnx").decision_function(X), est.decision_function(X), atol=1e-5, rtol=0
     )
-    assert runner.invoke(app, ["export", str(tmp_path / "mlp"), "--format", "tflite"]).exit_code == 1
+    assert runner.invoke(app, ["export", str(tmp_path / "mlp"), "--format", "tflite"]).exit_code == 2  # not a choice
     assert runner.invoke(app, ["export", str(tmp_path / "missing")]).exit_code == 1
