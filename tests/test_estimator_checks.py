@@ -414,9 +414,12 @@ PRESET = {"check_parameters_default_constructible": "a preset sets `module` (its
 
 @pytest.mark.parametrize("check", DATA_FREE_CHECKS, ids=_name)
 @pytest.mark.parametrize("estimator", TORCH, ids=_name)
-def test_data_free_checks_of_the_torch_engine(estimator, check, request):
+def test_data_free_checks_of_the_torch_engine(estimator, check, request, tmp_path, monkeypatch):
     expected = {**SKORCH, **(ENGINE if type(estimator) is torch_models.TorchClassifier else PRESET)}
     reason = expected.get(_name(check))
     if reason:
         request.applymarker(pytest.mark.xfail(reason=reason, strict=True))
+    # check_set_params sets every parameter to values such as +-inf; skorch's Checkpoint callback then creates a
+    # folder named after its `dirname` (relative to the working directory): keep that inside tmp_path
+    monkeypatch.chdir(tmp_path)
     check(type(estimator).__name__, clone(estimator))
