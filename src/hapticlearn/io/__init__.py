@@ -1,5 +1,6 @@
 """Reading and writing: the hapticlearn HDF5 format and importers of users' own recordings."""
 
+from ._corpus import ShardedTrialSet, open_corpus, transform_by_shard, write_corpus
 from ._dataframe import DATAFRAME_COLUMNS, from_dataframe, to_dataframe
 from ._hdf5 import (
     COMPRESSIONS,
@@ -40,6 +41,10 @@ __all__ = [
     "H5LazyArray",
     "read_trialset",
     "write_trialset",
+    "ShardedTrialSet",
+    "open_corpus",
+    "transform_by_shard",
+    "write_corpus",
     "ImportReport",
     "ImportSpec",
     "ImportValidationError",

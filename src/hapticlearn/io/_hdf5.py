@@ -106,17 +106,24 @@ def _schema_version(f: h5py.File, path: str) -> int:
     return int(version)
 
 
-def read_trialset(fname: str | Path, *, preload: bool = True) -> TrialSet:
-    """Read a hapticlearn HDF5 file (schema version 1 or 2).
+def read_trialset(fname: str | Path, *, preload: bool | None = None) -> TrialSet:
+    """Read a hapticlearn HDF5 file (schema version 1 or 2), or a corpus folder of them.
 
     With ``preload=False`` only the tables are read; signals and images stay on disk as
     :class:`H5LazyArray` and are read (and checked) when accessed. The file is validated against
     the schema: every problem, including damaged chunks and checksum mismatches, raises
-    :class:`FormatError` naming the file, the group and the field.
+    :class:`FormatError` naming the file, the group and the field. ``preload=None`` (default) means
+    ``True`` for a file and ``False`` for a folder, which is opened as one lazy TrialSet of shards
+    by :func:`~hapticlearn.io.open_corpus` (``docs/corpora.md``).
     """
     path = Path(fname)
     if not path.exists():
         raise FileNotFoundError(f"{path} does not exist")
+    if path.is_dir():
+        from ._corpus import open_corpus
+
+        return open_corpus(path, preload=bool(preload))
+    preload = True if preload is None else preload
     spath = str(path.resolve())
     try:
         f = h5py.File(spath, "r")
