@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import collections
-import io
 import os
 import pickle
 import pickletools
@@ -14,6 +13,7 @@ import pytest
 
 from hapticlearn.datasets import UnsafePickleError, get_dataset_info, load_phac2_penn_features
 from hapticlearn.datasets._safe_pickle import ALLOWED_GLOBALS, load_penn_pickle
+from hapticlearn.datasets.tests._penn_pickles import array_pickle, crafted_dtype, penn_dumps
 
 PHAC2 = "phac2-penn-bolt-features"
 
@@ -123,41 +123,8 @@ def test_loader_refuses_a_tampered_dataset(shared_datasets, tmp_path):
 
 
 # -- numpy states: only plain dtypes, arrays rebuilt from their raw bytes ------------------------------------------
-class _Reduce:
-    """Pickles as ``func(*args)`` then ``BUILD state``: how a crafted file hands numpy a state of its choosing."""
-
-    def __init__(self, func, args, state) -> None:
-        self.func, self.args, self.state = func, args, state
-
-
-class _PennStylePickler(pickle.Pickler):
-    """Writes arrays as Python 2 numpy did: ``_reconstruct`` + a state whose data is a latin-1 str."""
-
-    def reducer_override(self, obj):
-        if isinstance(obj, _Reduce):
-            return obj.func, obj.args, obj.state
-        if isinstance(obj, np.ndarray):
-            fortran = bool(obj.flags.f_contiguous and not obj.flags.c_contiguous)
-            raw = obj.tobytes(order="F" if fortran else "C").decode("latin1")
-            return _reconstruct, (np.ndarray, (0,), "b"), (1, obj.shape, obj.dtype, fortran, raw)
-        return NotImplemented
-
-
-try:
-    from numpy._core.multiarray import _reconstruct
-except ImportError:  # pragma: no cover - numpy 1.x
-    from numpy.core.multiarray import _reconstruct
-
-
-def _penn_dumps(obj, protocol: int = 2) -> bytes:
-    buf = io.BytesIO()
-    _PennStylePickler(buf, protocol=protocol).dump(obj)
-    return buf.getvalue().replace(b"cnumpy._core.multiarray\n_reconstruct\n", b"cnumpy.core.multiarray\n_reconstruct\n")
-
-
 def _array_with(dtype_spec, dtype_state, raw: str, shape=(1,)) -> bytes:
-    dtype = _Reduce(np.dtype, (dtype_spec, False, True), dtype_state)
-    return _penn_dumps(_Reduce(_reconstruct, (np.ndarray, (0,), "b"), (1, shape, dtype, False, raw)))
+    return array_pickle((1, shape, crafted_dtype(dtype_spec, dtype_state), False, raw))
 
 
 def test_penn_style_arrays_round_trip_exactly():
@@ -170,7 +137,7 @@ def test_penn_style_arrays_round_trip_exactly():
         "empty": np.zeros((0, 47)),
     }
     for protocol in (0, 1, 2):
-        out = load_penn_pickle(_penn_dumps(data, protocol))
+        out = load_penn_pickle(penn_dumps(data, protocol))
         assert type(out) is collections.defaultdict and out.default_factory is dict
         for key, want in data["train"].items():
             got = out["train"][key]
@@ -218,10 +185,10 @@ def test_crafted_dtype_states_are_refused(spec, state, match):
     ],
 )
 def test_crafted_array_states_are_refused(state, match):
-    dtype = _Reduce(np.dtype, ("f8", False, True), (3, "<", None, None, None, -1, -1, 0))
+    dtype = crafted_dtype("f8", (3, "<", None, None, None, -1, -1, 0))
     state = tuple(dtype if v == "DT" else v for v in state)
     with pytest.raises(UnsafePickleError, match=match):
-        load_penn_pickle(_penn_dumps(_Reduce(_reconstruct, (np.ndarray, (0,), "b"), state)))
+        load_penn_pickle(array_pickle(state))
 
 
 @pytest.mark.parametrize(

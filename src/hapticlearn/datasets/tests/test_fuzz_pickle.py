@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import collections
 import hashlib
-import io
 import json
 import os
 import pickle
@@ -42,11 +41,7 @@ import numpy as np
 import pytest
 
 from hapticlearn.datasets._safe_pickle import ALLOWED_GLOBALS, PLAIN_DTYPES, UnsafePickleError, load_penn_pickle
-
-try:
-    from numpy._core.multiarray import _reconstruct
-except ImportError:  # pragma: no cover - numpy 1.x
-    from numpy.core.multiarray import _reconstruct
+from hapticlearn.datasets.tests._penn_pickles import array_pickle, crafted_dtype, penn_dumps
 
 PROFILE = os.environ.get("HAPTICLEARN_FUZZ_PROFILE", "fast")
 CASES = {"fast": 60, "long": 2000}
@@ -55,32 +50,7 @@ PLAIN_SPECS = ("f8", "i8", "S32", "S5", "b1", "u1", "i2", "u4", "f4", "f2", "U3"
 CASE_TIMEOUT_S = 20.0
 
 
-# -- writing pickles ---------------------------------------------------------------------------------------------
-class _Reduce:
-    """Pickles as ``func(*args)`` then ``BUILD state``."""
-
-    def __init__(self, func, args, state) -> None:
-        self.func, self.args, self.state = func, args, state
-
-
-class _PennStylePickler(pickle.Pickler):
-    def reducer_override(self, obj):
-        if isinstance(obj, _Reduce):
-            return obj.func, obj.args, obj.state
-        if isinstance(obj, np.ndarray):
-            fortran = bool(obj.flags.f_contiguous and not obj.flags.c_contiguous)
-            raw = obj.tobytes(order="F" if fortran else "C").decode("latin1")
-            return _reconstruct, (np.ndarray, (0,), "b"), (1, obj.shape, obj.dtype, fortran, raw)
-        return NotImplemented
-
-
-def penn_dumps(obj, protocol: int = 2) -> bytes:
-    """``obj`` pickled as the Penn files are (Python 2 names, arrays through ``_reconstruct``)."""
-    buf = io.BytesIO()
-    _PennStylePickler(buf, protocol=protocol).dump(obj)
-    return buf.getvalue().replace(b"cnumpy._core.multiarray\n_reconstruct\n", b"cnumpy.core.multiarray\n_reconstruct\n")
-
-
+# -- comparing loads (the pickles are written by _penn_pickles.py, shared with test_datasets_safe_pickle.py) -----------
 def canonical(obj) -> str:
     """A digest of ``obj``'s types, keys, dtypes, shapes, orders and bytes (what 'loaded equal' means)."""
 
@@ -236,8 +206,7 @@ def _strategies(marker: str):
         except (TypeError, ValueError):
             itemsize = 8
         raw = (raw_fill * (count * itemsize))[: count * itemsize]
-        dtype = _Reduce(np.dtype, (spec, False, True), state)
-        data = penn_dumps(_Reduce(_reconstruct, (np.ndarray, (0,), "b"), (1, (count,), dtype, False, raw)))
+        data = array_pickle((1, (count,), crafted_dtype(spec, state), False, raw))
         given = state[1] if len(state) == 8 and state[1] in ("<", ">", "|") else None
         expected = plain_state(spec, given) if plain and given else None
         must_load = expected is not None and expected[1] == given and len(state) == len(expected) and all(
@@ -252,7 +221,7 @@ def _strategies(marker: str):
         st.sampled_from(["A", "\x00", "\xff", "\x41\x41\x41\x41\x00\x00\x00\x00"]),
     )
 
-    f8 = _Reduce(np.dtype, ("f8", False, True), plain_state("f8", "<"))
+    f8 = crafted_dtype("f8", plain_state("f8", "<"))
 
     def array_case(version, shape, fortran, raw, length, dtype_kind, fit):
         if fit and isinstance(shape, tuple) and all(type(n) is int and 0 <= n <= 8 for n in shape):
@@ -260,7 +229,7 @@ def _strategies(marker: str):
         dtype = {"f8": f8, "str": "f8", "int": 8, "global": np.ndarray, "none": None}[dtype_kind]
         state = (version, shape, dtype, fortran, raw)[:length] if length <= 5 else (version, shape, dtype, fortran,
                                                                                      raw, None)
-        data = penn_dumps(_Reduce(_reconstruct, (np.ndarray, (0,), "b"), state))
+        data = array_pickle(state)
         consistent = (
             length == 5 and type(version) is int and version == 1 and dtype_kind == "f8"
             and type(fortran) in (bool, int) and fortran in (0, 1)
