@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from numbers import Integral
 
 import numpy as np
+from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils._param_validation import StrOptions
 from sklearn.utils.validation import check_is_fitted
@@ -16,7 +18,31 @@ from ..preprocessing._tags import haptic_tags
 from ..utils._logging import logger, progress
 from . import _phac_math as pm
 
-__all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features"]
+__all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features", "run_batches", "TRIALS_PER_TASK"]
+
+#: Trials per parallel task: fixed, so the batches (and the vectorised TDC fits) are the same for any n_jobs.
+TRIALS_PER_TASK = 8
+
+
+def run_batches(func: Callable, args: Sequence[tuple], *, n_jobs: int | None = None, desc: str = "") -> list:
+    """``[func(*a) for a in args]``, on ``n_jobs`` joblib workers when that is more than one.
+
+    The order of the results is the order of ``args`` whatever the backend (loky processes, threads,
+    or a Dask cluster through ``joblib.parallel_config(backend="dask")``). ``n_jobs=None`` follows
+    the active ``joblib.parallel_config`` (1 outside one).
+    """
+    if effective_n_jobs(n_jobs) == 1:
+        return [func(*a) for a in progress(args, desc=desc, total=len(args))]
+    tasks = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(func)(*a) for a in args)
+    return list(progress(tasks, desc=f"{desc} ({effective_n_jobs(n_jobs)} workers)", total=len(args)))
+
+
+def _static_batch(fx: PHACStaticFeatures, trials: Sequence[Trial]) -> tuple[np.ndarray, list[tuple[type, str]]]:
+    """Rows of one batch, and the warnings it raised (a worker's warnings would otherwise be lost)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        rows = fx._rows(trials)
+    return rows, [(w.category, str(w.message)) for w in caught]
 
 #: The 47 stored Penn column names, in stored order (``phac2-penn-bolt-features/_derived/feature_columns.csv``).
 PENN_STATIC_NAMES: tuple[str, ...] = (
@@ -51,6 +77,11 @@ def _unrolled_pac(sig: Signal, n_frames: int) -> tuple[np.ndarray, int]:
     return data.T.reshape(-1), data.shape[0]  # (slots, frames): frame by frame, slots in acquisition order
 
 
+def _tdc_baseline(base: dict | None) -> float:
+    """What the TDC fit subtracts: the baseline EP's mean, or nothing (blind mode fits raw TDC)."""
+    return base["tdc"] if base else 0.0
+
+
 def penn_static_features(
     fingers: Sequence[dict[str, np.ndarray]],
     *,
@@ -60,6 +91,7 @@ def penn_static_features(
     baselines: Sequence[dict[str, np.ndarray] | None] | None = None,
     mode: str = "penn",
     blind_baseline: str = "ep_mean",
+    tdc_time_constants: Sequence[float] | None = None,
 ) -> np.ndarray:
     """The static feature vector of one EP from plain arrays, in the stored Penn order.
 
@@ -81,6 +113,10 @@ def penn_static_features(
         Without ``baselines``: subtract the EP's own means from PDC and TAC (the spec's blind mode) or
         nothing (``"zero"``: absolute levels, which keep the trial-to-trial ordering of PDC max/area
         and TAC area). PAC always uses the EP's per-slot means, TDC its raw values.
+    tdc_time_constants : sequence of float, optional
+        The TDC time constant of each finger, already fitted (:meth:`PHACStaticFeatures.transform`
+        fits them for many trials at once, :func:`_phac_math.modern_tdc_time_constants`); default:
+        fitted here.
 
     Returns
     -------
@@ -97,14 +133,16 @@ def penn_static_features(
     baselines = list(baselines) if baselines is not None else [None] * n_f
     if len(baselines) != n_f:
         raise ValueError(f"baselines has {len(baselines)} entries for {n_f} fingers")
+    if tdc_time_constants is not None and len(tdc_time_constants) != n_f:
+        raise ValueError(f"tdc_time_constants has {len(tdc_time_constants)} entries for {n_f} fingers")
     per = {k: [] for k in ("rise", "area", "max", "pac", "tac", "tdc")}
-    for finger, base in zip(fingers, baselines):
+    for i_f, (finger, base) in enumerate(zip(fingers, baselines)):
         pdc, tac, tdc = (np.asarray(finger[c], dtype=float) for c in ("pdc", "tac", "tdc"))
         pac = np.asarray(finger["pac"], dtype=float)
         zero = blind_baseline == "zero"
         b_pdc = base["pdc"] if base else (0.0 if zero else pdc.mean())
         b_tac = base["tac"] if base else (0.0 if zero else tac.mean())
-        b_tdc = base["tdc"] if base else 0.0
+        b_tdc = _tdc_baseline(base)
         b_pac = np.asarray(base["pac"]) if base else pac.mean(axis=0)
         y_pdc, y_tac, y_tdc = pdc - b_pdc, tac - b_tac, tdc - b_tdc
         pac_series = (pac - b_pac).reshape(-1)
@@ -114,9 +152,12 @@ def penn_static_features(
         per["max"].append(float(np.max(y_pdc)))
         per["pac"].append(pm.pac_spectrum_features(pac_series, sfreq=sfreq * pac.shape[1], mode=mode))
         per["tac"].append(pm.trapezoid_area(y_tac, dx))
-        per["tdc"].append(
-            pm.penn_tdc_time_constant(y_tdc) if mode == "penn" else pm.modern_tdc_time_constant(y_tdc, sfreq)
-        )
+        if tdc_time_constants is not None:
+            per["tdc"].append(float(tdc_time_constants[i_f]))
+        else:
+            per["tdc"].append(
+                pm.penn_tdc_time_constant(y_tdc) if mode == "penn" else pm.modern_tdc_time_constant(y_tdc, sfreq)
+            )
     electrodes = np.hstack([np.asarray(f["electrodes"], dtype=float) for f in fingers])
     if baselines[0] is not None:
         electrodes = electrodes - np.concatenate([np.asarray(b["electrodes"], dtype=float) for b in baselines])
@@ -176,6 +217,11 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         What blind mode subtracts from PDC and TAC: the EP's own mean (the spec's blind mode; PDC max
         and the areas then describe the variation within the EP) or nothing (absolute levels, which
         correlate with the Penn values across trials). PAC always uses the EP's per-slot means.
+    n_jobs : int or None, default=None
+        Parallel workers (joblib) over batches of trials: ``None`` is 1 unless inside a
+        ``joblib.parallel_config`` (e.g. a Dask cluster, ``docs/scale-out.md``), ``-1`` all cores.
+        Worth it in ``penn`` mode (about 0.2 s of Nelder–Mead per trial); the batches do not depend on
+        ``n_jobs``, so the features are bitwise the same for any number of workers.
 
     Attributes
     ----------
@@ -209,6 +255,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         "gripper": [str, None],
         "baseline_ep": [str, None],
         "blind_baseline": [StrOptions({"ep_mean", "zero"})],
+        "n_jobs": [Integral, None],
     }
 
     def __init__(
@@ -220,6 +267,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         gripper="auto",
         baseline_ep=None,
         blind_baseline="ep_mean",
+        n_jobs=None,
     ):
         self.mode = mode
         self.eps = eps
@@ -227,6 +275,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         self.gripper = gripper
         self.baseline_ep = baseline_ep
         self.blind_baseline = blind_baseline
+        self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
         return haptic_tags(super().__sklearn_tags__(), "trialset")
@@ -383,42 +432,72 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         return sig.data[sig.ch_names.index(ap)], height
 
     def transform(self, X) -> np.ndarray:
-        """Features of every trial, ``(n_trials, n_eps * n_columns)``."""
+        """Features of every trial, ``(n_trials, n_eps * n_columns)``.
+
+        Trials go in fixed batches of :data:`TRIALS_PER_TASK` (to ``n_jobs`` workers when several);
+        warnings raised in a worker are raised again here, once each.
+        """
         check_is_fitted(self, "feature_names_out_")
         if not isinstance(X, TrialSet):
             raise TypeError(f"PHACStaticFeatures needs a TrialSet, got {type(X).__name__}")
         self._check_modalities(X)
-        out = np.empty((len(X), self.feature_names_out_.size))
-        for i, trial in enumerate(progress(X, desc="PHAC static features", total=len(X))):
+        batches = [range(i, min(i + TRIALS_PER_TASK, len(X))) for i in range(0, len(X), TRIALS_PER_TASK)]
+        parts = run_batches(
+            _static_batch, [(self, [X[i] for i in batch]) for batch in batches], n_jobs=self.n_jobs,
+            desc="PHAC static features",
+        )
+        out = np.concatenate([rows for rows, _ in parts]) if parts else np.empty((0, self.feature_names_out_.size))
+        seen = set()
+        for _, caught in parts:
+            for category, message in caught:
+                if message not in seen:
+                    seen.add(message)
+                    warnings.warn(message, category, stacklevel=2)
+        self._warn_unidentified_time_constants(out)
+        return out
+
+    def _ep_inputs(self, trial: Trial, ep: str) -> dict:
+        """Keyword arguments of :func:`penn_static_features` for one EP of one trial."""
+        fingers, sfreq = [], None
+        for f in self.fingers_:
+            arrays, _ = self._finger_arrays(trial, ep, f)
+            fingers.append(arrays)
+            sfreq = trial.signal(ep, f).sfreq
+        baselines = [self._baseline(trial, f) for f in self.fingers_] if self.baseline_ep else None
+        aperture = height = None
+        if self.gripper_ is not None:
+            aperture, height = self._gripper_arrays(trial, ep)
+        return dict(fingers=fingers, sfreq=sfreq, aperture=aperture, height=height, baselines=baselines)
+
+    def _rows(self, trials: Sequence[Trial]) -> np.ndarray:
+        """Feature rows of ``trials``; in modern mode every TDC time constant of the batch is fitted at once."""
+        inputs = [[self._ep_inputs(trial, ep) for ep in self.eps_] for trial in trials]
+        taus = None
+        if self.mode == "modern":
+            series, rates = [], []
+            for per_trial in inputs:
+                for kw in per_trial:
+                    bases = kw["baselines"] or [None] * len(kw["fingers"])
+                    for finger, base in zip(kw["fingers"], bases):
+                        series.append(np.asarray(finger["tdc"], dtype=float) - _tdc_baseline(base))
+                        rates.append(kw["sfreq"])
+            taus = iter(pm.modern_tdc_time_constants(series, rates)) if series else None
+        n_f = len(self.fingers_)
+        out = np.empty((len(trials), self.feature_names_out_.size))
+        for i, (trial, per_trial) in enumerate(zip(trials, inputs)):
             row = []
-            for ep in self.eps_:
-                fingers, sfreq = [], None
-                for f in self.fingers_:
-                    arrays, _ = self._finger_arrays(trial, ep, f)
-                    fingers.append(arrays)
-                    sfreq = trial.signal(ep, f).sfreq
-                baselines = [self._baseline(trial, f) for f in self.fingers_] if self.baseline_ep else None
-                aperture = height = None
-                if self.gripper_ is not None:
-                    aperture, height = self._gripper_arrays(trial, ep)
+            for ep, kw in zip(self.eps_, per_trial):
+                tdc = [next(taus) for _ in range(n_f)] if taus is not None else None
                 try:
                     values = penn_static_features(
-                        fingers,
-                        sfreq=sfreq,
-                        aperture=aperture,
-                        height=height,
-                        baselines=baselines,
-                        mode=self.mode,
-                        blind_baseline=self.blind_baseline,
+                        **kw, mode=self.mode, blind_baseline=self.blind_baseline, tdc_time_constants=tdc
                     )
                 except ValueError as err:  # e.g. an EP too short for the rise window or the PAC spectrum
                     raise ValueError(f"trial {trial.trial_id!r}, EP {ep!r}: {err}") from None
                 if self.gripper_ is None:
-                    n_f = len(self.fingers_)
                     values = np.delete(values, np.arange(10 * n_f, 10 * n_f + 3))
                 row.append(values)
             out[i] = np.concatenate(row)
-        self._warn_unidentified_time_constants(out)
         return out
 
     def _warn_unidentified_time_constants(self, out: np.ndarray) -> None:
