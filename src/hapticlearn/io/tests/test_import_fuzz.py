@@ -61,6 +61,7 @@ def _quiet_logger():
     yield
     logger.setLevel(level)
 
+
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 #: Text that Python's float() reads but the importers must refuse (issue 14), and plain junk.
 BAD_NUMBERS = [
@@ -115,6 +116,23 @@ class Tally:
         )
         bad = {k: c[k] for k in ("undocumented", "silent", "aborted", "mismatch") if c[k]}
         assert not bad and c["rows_in"] == c["rows_out"], (bad, c["rows_in"], c["rows_out"], self.examples)
+
+
+def _attempt(
+    tally: Tally,
+    load: Callable[[], Any],
+    refusal: Callable[[ImportValidationError], tuple[str, str]],
+    context: str = "",
+) -> Any:
+    """``load()``'s result, or None once its failure is counted: an :class:`ImportValidationError` as
+    ``refusal(err)`` says (outcome, detail), any other exception as ``undocumented``."""
+    try:
+        return load()
+    except ImportValidationError as err:
+        tally.add(*refusal(err))
+    except Exception as err:
+        tally.add("undocumented", f"{type(err).__name__}: {err}{context}"[:300])
+    return None
 
 
 # -- mapping files ---------------------------------------------------------------------------------------
@@ -204,20 +222,20 @@ def _check_mapping(case: tuple[dict[str, Any], str | None, bool | None, bool], t
 
             source = folder / "mapping.yaml"
             source.write_text(yaml.safe_dump(mapping, allow_unicode=True), encoding="utf-8")
-        try:
-            spec = ImportSpec.from_mapping(source)
-            trials, _ = import_csv(folder, spec)
-        except ImportValidationError as err:
+
+        def refusal(err: ImportValidationError) -> tuple[str, str]:
             if invalid is False:
-                tally.add("mismatch", f"a good mapping refused: {err}")
-            elif invalid and err.field.split(".")[0] != key:
-                tally.add("mismatch", f"the error names {err.field!r}, not {key!r}: {err}")
-            else:
-                tally.add("documented")
+                return "mismatch", f"a good mapping refused: {err}"
+            if invalid and err.field.split(".")[0] != key:
+                return "mismatch", f"the error names {err.field!r}, not {key!r}: {err}"
+            return "documented", ""
+
+        imported = _attempt(
+            tally, lambda: import_csv(folder, ImportSpec.from_mapping(source)), refusal, f" for {mapping!r}"
+        )
+        if imported is None:
             return
-        except Exception as err:
-            tally.add("undocumented", f"{type(err).__name__}: {err} for {mapping!r}"[:300])
-            return
+        trials, _ = imported
     if invalid:
         tally.add("silent", f"accepted {mapping!r}"[:300])
         return
@@ -349,21 +367,23 @@ def _check_csv(case: dict[str, Any], tally: Tally) -> None:
         kw = {"ep_column": "phase"} if ep_column else {"ep": "tap"}
         bad = {f"f{i}" for i, f in enumerate(files) if _effective_break(f, ep_column) is not None}
         good = {f"f{i}": f["data"] for i, f in enumerate(files) if f"f{i}" not in bad}
-        try:
-            trials, report = import_csv(
-                folder, modalities={"b": ["pdc", "tac"]}, time="t", object="o", on_error=on_error, **kw
-            )
-        except ImportValidationError as err:
+
+        def refusal(err: ImportValidationError) -> tuple[str, str]:
             if on_error == "skip":
-                tally.add("aborted", str(err))
-            elif Path(err.file).stem not in bad:
-                tally.add("mismatch", f"error names a good file: {err}")
-            else:
-                tally.add("documented")
+                return "aborted", str(err)
+            if Path(err.file).stem not in bad:
+                return "mismatch", f"error names a good file: {err}"
+            return "documented", ""
+
+        modalities = {"b": ["pdc", "tac"]}
+        imported = _attempt(
+            tally,
+            lambda: import_csv(folder, modalities=modalities, time="t", object="o", on_error=on_error, **kw),
+            refusal,
+        )
+        if imported is None:
             return
-        except Exception as err:
-            tally.add("undocumented", f"{type(err).__name__}: {err}")
-            return
+        trials, report = imported
     breaks = [(f["break"], f["where"], f["data"].shape, f["junk"]) for f in files]
     _compare(
         trials,
@@ -509,23 +529,20 @@ def _check_npz(case: dict[str, Any], tally: Tally) -> None:
         bad = {f"t{i}" for i, r in enumerate(rows) if r["break"] is not None}
         good = {f"t{i}": r["data"] for i, r in enumerate(rows) if r["break"] is None}
         index = any(r["break"] == "bad index" for r in rows)
-        try:
-            trials, report = import_npz(
+        imported = _attempt(
+            tally,
+            lambda: import_npz(
                 folder / "meta.csv",
                 modalities={"b": {"key": "pdc", "sfreq": 100}},
                 on_error=on_error,
                 ignore=None if index else ["i"],
                 index_column="i" if index else None,
-            )
-        except ImportValidationError as err:
-            if on_error == "skip" and not index:
-                tally.add("aborted", str(err))
-            else:
-                tally.add("documented")
+            ),
+            lambda err: ("aborted", str(err)) if on_error == "skip" and not index else ("documented", ""),
+        )
+        if imported is None:
             return
-        except Exception as err:
-            tally.add("undocumented", f"{type(err).__name__}: {err}")
-            return
+        trials, report = imported
     if index:  # every row is refused: an index column of text
         tally.add("silent" if len(trials) else "documented", "index column of text accepted")
         return
@@ -641,19 +658,22 @@ def _check_table(case: dict[str, Any], tally: Tally) -> None:
         corrupt = case["raw"] is not None and not good
         if corrupt:
             path.write_bytes(case["raw"])
-        try:
-            trials, report = import_table(path, modalities={"m": columns}, time="time", ep="tap", on_error=on_error)
-        except ImportValidationError as err:
+
+        def refusal(err: ImportValidationError) -> tuple[str, str]:
             if on_error == "skip" and good and not corrupt:
-                tally.add("aborted", str(err))
-            elif on_error == "raise" and not bad and not corrupt:
-                tally.add("mismatch", f"a good table refused: {err}")
-            else:
-                tally.add("documented")
+                return "aborted", str(err)
+            if on_error == "raise" and not bad and not corrupt:
+                return "mismatch", f"a good table refused: {err}"
+            return "documented", ""
+
+        imported = _attempt(
+            tally,
+            lambda: import_table(path, modalities={"m": columns}, time="time", ep="tap", on_error=on_error),
+            refusal,
+        )
+        if imported is None:
             return
-        except Exception as err:
-            tally.add("undocumented", f"{type(err).__name__}: {err}")
-            return
+        trials, report = imported
     if corrupt:
         tally.add("silent", "random bytes read as a table")
         return
