@@ -22,6 +22,11 @@ def register(app: typer.Typer) -> None:
             typer.Option("--option", "-O", help="Override as dotted.key=value (YAML value), e.g. "
                          "pipelines.rf.1.params.n_estimators=50; repeatable."),
         ] = None,
+        n_jobs: Annotated[
+            int | None,
+            typer.Option("--n-jobs", "-j", help="Folds fitted in parallel (joblib workers; -1: all cores). "
+                         "Results do not depend on it."),
+        ] = None,
         data_home: DataHome = None,
         overwrite: Overwrite = False,
         as_json: AsJson = False,
@@ -38,7 +43,8 @@ def register(app: typer.Typer) -> None:
             overrides.append(f"data_home={json.dumps(str(data_home.resolve()))}")  # from here, not the config
         try:
             with status(f"evaluating {config}"):  # one bar per pipeline over its folds shows below
-                results = run_evaluation(load_config(config, overrides=overrides), out, overwrite=overwrite)
+                results = run_evaluation(load_config(config, overrides=overrides), out, overwrite=overwrite,
+                                         n_jobs=n_jobs)
         except (FileNotFoundError, FileExistsError, ValueError) as err:
             fail(str(err).replace("pass overwrite=True", "pass --overwrite"))
         if as_json:

@@ -13,6 +13,7 @@ scikit-learn's metadata routing (``__metadata_request__fit = {"groups": True}`` 
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import zlib
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import sklearn
+from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.base import clone
 from sklearn.dummy import DummyClassifier
 from sklearn.utils.metadata_routing import get_routing_for_object
@@ -102,6 +104,49 @@ def _config_hash(*parts: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def _fit_fold(name, scope, k, estimator, inputs, y, train, test, digest, random_state, trial_ids, groups, out) -> dict:
+    """One fold of one pipeline: reused from ``out`` if it finished earlier with the same config, else fitted."""
+    path = None
+    if out is not None:
+        path = out / "folds" / name / (scope or "_all") / f"fold_{k}.json"
+        if path.exists():
+            done = json.loads(path.read_text())
+            if done.get("hash") == digest and done.get("test_trials") == trial_ids[test].tolist():
+                logger.info("%s fold %d%s: finished earlier, reusing %s", name, k, f" [{scope}]" * bool(scope),
+                            path)
+                return done
+    estimator = clone(estimator)
+    if name == "chance":  # a fresh draw of guesses in every fold, not one draw repeated
+        estimator.set_params(random_state=_fold_seed(random_state, scope, k))
+    fitted = _fit(estimator, take(inputs, train), y[train], groups[train])
+    pred = np.asarray(fitted.predict(take(inputs, test)))
+    n_copies = int(getattr(fitted, "n_copies_", 1))  # test-time copies of every trial, copy-major
+    y_true, objects = y[test], groups[test]
+    if n_copies > 1:
+        y_true, objects = np.concatenate([y_true] * n_copies), np.concatenate([objects] * n_copies)
+    if pred.shape != y_true.shape:
+        copies = f" ({n_copies} copies of {len(test)} trials)" if n_copies > 1 else ""
+        raise ValueError(
+            f"pipeline {name!r} predicted shape {pred.shape} for targets of shape {y_true.shape}{copies}"
+        )
+    entry = {
+        "pipeline": name,
+        "scope": scope,
+        "fold": k,
+        "hash": digest,
+        "test_trials": trial_ids[test].tolist(),
+        "object_ids": objects.tolist(),
+        "n_copies": n_copies,
+        "y_true": to_jsonable(y_true),
+        "y_pred": to_jsonable(pred),
+        "chosen": _chosen(fitted),
+    }
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_json(path, entry, overwrite=True)
+    return entry
+
+
 class Evaluation:
     """Evaluate pipelines on a task with its protocol.
 
@@ -164,6 +209,7 @@ class Evaluation:
         X: Mapping[str, Any] | None = None,
         leaky: Iterable[str] = (),
         outputs: Mapping[str, Sequence[str]] | None = None,
+        n_jobs: int | None = None,
     ) -> Results:
         """Fit and score every pipeline on every fold; returns :class:`Results` (also saved under ``out``).
 
@@ -175,6 +221,11 @@ class Evaluation:
         A fitted pipeline with an ``n_copies_`` attribute predicts that many copies of every test trial (test-time
         augmentation, copy-major: copy 0 of every test trial, then copy 1, ...); each copy is scored against its
         trial's labels and object.
+
+        ``n_jobs`` fits folds (of every pipeline and scope) on that many joblib workers; ``None`` is 1 unless
+        inside a ``joblib.parallel_config`` (a Dask cluster: ``docs/scale-out.md``). Every fold's seed comes from
+        ``(random_state, scope, fold)`` and the rows are gathered in the serial order, so the Results, the saved
+        folds and resuming are the same for any ``n_jobs`` and backend.
         """
         if not pipelines:
             raise ValueError("no pipelines to evaluate")
@@ -206,6 +257,8 @@ class Evaluation:
 
         scopes = [(str(c), j) for j, c in enumerate(data.classes)] if per_label else [("", None)]
         frames, manifest, fold_entries = [], [], []
+        jobs: list[tuple] = []  # one fitted fold each, in the serial order (scope, pipeline, fold)
+        layout: list[tuple] = []
         notes: list[str] = []  # Results.warnings: what a reader must know before trusting a number
         for scope, j in scopes:
             y = data.y[:, j].astype(int) if j is not None else data.y
@@ -224,14 +277,16 @@ class Evaluation:
                 cols = columns.get(name)
                 y_pipe = y if cols is None else y[:, cols]
                 digest = _config_hash(self.task.name, estimator, splitter, scoring, self.random_state, scope, cols)
-                desc = f"{self.task.name} {name}" + (f" [{scope}]" if scope else "")
                 self._say_resuming(name, scope, folds, digest, data, out)
-                for k, (train, test) in enumerate(progress(folds, desc=desc)):
-                    entry = self._fold(name, scope, k, estimator, inputs, y_pipe, data, train, test, digest, out)
-                    if cols is not None:
-                        entry["outputs"] = [str(data.classes[c]) for c in cols]
-                    fold_entries.append(entry)
-                    frames.append(self._rows(entry, scoring, kind, data, fold_manifest[k], name in leaky))
+                for k, (train, test) in enumerate(folds):
+                    jobs.append((name, scope, k, estimator, inputs, y_pipe, train, test, digest))
+                    layout.append((cols, fold_manifest[k], name in leaky))
+        entries = self._run_folds(jobs, data, out, n_jobs)
+        for entry, (cols, fold, is_leaky) in zip(entries, layout):  # the serial order, whatever ran where
+            if cols is not None:
+                entry["outputs"] = [str(data.classes[c]) for c in cols]
+            fold_entries.append(entry)
+            frames.append(self._rows(entry, scoring, kind, data, fold, is_leaky))
         frame = pd.concat(frames, ignore_index=True)
         config = {
             "task": self.task.name,
@@ -297,46 +352,23 @@ class Evaluation:
             label = f"{name} [{scope}]" if scope else name
             logger.warning("resuming: %d/%d folds done for %s (reused from %s)", done, len(folds), label, folder)
 
-    def _fold(self, name, scope, k, estimator, inputs, y, data: TaskData, train, test, digest, out) -> dict:
-        path = None
-        if out is not None:
-            path = out / "folds" / name / (scope or "_all") / f"fold_{k}.json"
-            if path.exists():
-                done = json.loads(path.read_text())
-                if done.get("hash") == digest and done.get("test_trials") == data.trial_ids[test].tolist():
-                    logger.info("%s fold %d%s: finished earlier, reusing %s", name, k, f" [{scope}]" * bool(scope),
-                                path)
-                    return done
-        estimator = clone(estimator)
-        if name == "chance":  # a fresh draw of guesses in every fold, not one draw repeated
-            estimator.set_params(random_state=_fold_seed(self.random_state, scope, k))
-        fitted = _fit(estimator, take(inputs, train), y[train], data.groups[train])
-        pred = np.asarray(fitted.predict(take(inputs, test)))
-        n_copies = int(getattr(fitted, "n_copies_", 1))  # test-time copies of every trial, copy-major
-        y_true, objects = y[test], data.groups[test]
-        if n_copies > 1:
-            y_true, objects = np.concatenate([y_true] * n_copies), np.concatenate([objects] * n_copies)
-        if pred.shape != y_true.shape:
-            copies = f" ({n_copies} copies of {len(test)} trials)" if n_copies > 1 else ""
-            raise ValueError(
-                f"pipeline {name!r} predicted shape {pred.shape} for targets of shape {y_true.shape}{copies}"
-            )
-        entry = {
-            "pipeline": name,
-            "scope": scope,
-            "fold": k,
-            "hash": digest,
-            "test_trials": data.trial_ids[test].tolist(),
-            "object_ids": objects.tolist(),
-            "n_copies": n_copies,
-            "y_true": to_jsonable(y_true),
-            "y_pred": to_jsonable(pred),
-            "chosen": _chosen(fitted),
-        }
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            write_json(path, entry, overwrite=True)
-        return entry
+    def _run_folds(self, jobs: list[tuple], data: TaskData, out: Path | None, n_jobs: int | None) -> list[dict]:
+        """Fit and predict every fold of ``jobs``, serially with a bar per pipeline, or on ``n_jobs`` workers.
+
+        Workers get the fold's inputs, the trial and object ids and the seed, not the whole Evaluation; the
+        results come back in the order of ``jobs``.
+        """
+        common = (self.random_state, data.trial_ids, data.groups, out)
+        if effective_n_jobs(n_jobs) == 1:
+            entries = []
+            for (name, scope), group in itertools.groupby(jobs, key=lambda job: job[:2]):
+                desc = f"{self.task.name} {name}" + (f" [{scope}]" if scope else "")
+                entries.extend(_fit_fold(*job, *common) for job in progress(list(group), desc=desc))
+            return entries
+        n_workers = effective_n_jobs(n_jobs)
+        logger.info("%s: %d folds on %d workers", self.task.name, len(jobs), n_workers)
+        tasks = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_fit_fold)(*job, *common) for job in jobs)
+        return list(progress(tasks, desc=f"{self.task.name}: folds ({n_workers} workers)", total=len(jobs)))
 
     def _rows(self, entry, scoring, kind, data: TaskData, fold: dict, leaky: bool) -> pd.DataFrame:
         yt, yp = aligned(entry["y_true"], entry["y_pred"])

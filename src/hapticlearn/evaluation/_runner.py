@@ -373,18 +373,21 @@ def _pipeline(name: str, steps: Any, seed: int) -> Pipeline:
 
 
 # -- running ---------------------------------------------------------------------------------------------------
-def run_evaluation(config: dict[str, Any], out_dir: str | os.PathLike, *, overwrite: bool = False) -> Results:
+def run_evaluation(
+    config: dict[str, Any], out_dir: str | os.PathLike, *, overwrite: bool = False, n_jobs: int | None = None
+) -> Results:
     """Evaluate every pipeline of ``config`` on its task; writes into ``out_dir`` and returns the :class:`Results`.
 
     A rerun into the same ``out_dir`` reuses the folds that finished (same task, pipeline, protocol, scoring and
-    seed); a finished ``results.json`` is replaced only with ``overwrite=True``.
+    seed); a finished ``results.json`` is replaced only with ``overwrite=True``. ``n_jobs`` fits the folds on that
+    many joblib workers (:meth:`Evaluation.run`; the results do not depend on it).
     """
     config, task, protocol, pipelines = _prepare(config, None)
     out = Path(out_dir)
     evaluation = Evaluation(task, protocol, config["scoring"], out, random_state=config["seed"],
                             overwrite=overwrite, data_home=config["data_home"])
     with _importable(config["python_path"]):
-        results = evaluation.run(pipelines)
+        results = evaluation.run(pipelines, n_jobs=n_jobs)
     write_json(out / "config.json", to_jsonable(config), overwrite=True)
     summary = results.summary(ci=config["n_boot"] > 0, n_boot=config["n_boot"], random_state=config["seed"])
     tmp = out / ".summary.csv.tmp"
