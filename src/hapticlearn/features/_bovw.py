@@ -13,7 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..preprocessing._image_input import collect_images, to_uint8
 from ..preprocessing._images import _cv2, rgb_to_grey
-from ..utils._logging import progress
+from ._phac_static import run_batches
 
 __all__ = ["BagOfVisualWords", "keypoint_descriptors", "word_histograms"]
 
@@ -65,6 +65,14 @@ def word_histograms(kmeans, descriptors, *, normalise: str | None = "l1") -> np.
     return out
 
 
+#: Images per parallel task of keypoint extraction.
+_BATCH = 16
+
+
+def _descriptor_batch(images, descriptor: str, max_keypoints: int) -> list[np.ndarray]:
+    return [keypoint_descriptors(img, descriptor, max_keypoints) for img in images]
+
+
 class BagOfVisualWords(TransformerMixin, BaseEstimator):
     """Histogram of visual words: keypoint descriptors assigned to the nearest of ``n_words`` k-means centres.
 
@@ -90,6 +98,10 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         Seeds the descriptor subsample and k-means.
     image : str, optional
         Which images of a TrialSet (see :mod:`hapticlearn.preprocessing`).
+    n_jobs : int or None, default=None
+        Parallel workers (joblib) for the keypoint descriptors, over batches of 16 images; ``None``
+        is 1 unless inside a ``joblib.parallel_config``. The dictionary and the histograms are the
+        same for any ``n_jobs`` (OpenCV's descriptors do not depend on the process they run in).
 
     Attributes
     ----------
@@ -108,6 +120,7 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         "normalise": [StrOptions({"l1", "l2"}), None],
         "random_state": ["random_state"],
         "image": [str, None],
+        "n_jobs": [Integral, None],
     }
 
     def __init__(
@@ -121,6 +134,7 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         normalise="l1",
         random_state=None,
         image=None,
+        n_jobs=None,
     ):
         self.descriptor = descriptor
         self.n_words = n_words
@@ -130,6 +144,7 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         self.normalise = normalise
         self.random_state = random_state
         self.image = image
+        self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -140,8 +155,10 @@ class BagOfVisualWords(TransformerMixin, BaseEstimator):
         """One descriptor array per image: computed, or checked when ``descriptor="precomputed"``."""
         if self.descriptor != "precomputed":
             images = collect_images(X, self.image, what=what)
-            return [keypoint_descriptors(img, self.descriptor, self.max_keypoints)
-                    for img in progress(images, desc=f"{self.descriptor.upper()} keypoints of the images")]
+            batches = [images[i : i + _BATCH] for i in range(0, len(images), _BATCH)]
+            parts = run_batches(_descriptor_batch, [(b, self.descriptor, self.max_keypoints) for b in batches],
+                                n_jobs=self.n_jobs, desc=f"{self.descriptor.upper()} keypoints of the images")
+            return [d for part in parts for d in part]
         sets = [np.asarray(d, dtype=np.float32) for d in X]
         for i, d in enumerate(sets):
             if d.ndim != 2 or d.shape[1] != sets[0].shape[1]:

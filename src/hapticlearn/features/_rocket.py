@@ -70,6 +70,8 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
     short : {"pad", "resample"}, default="pad"
     min_length : int, default=9
     n_jobs : int, default=1
+        aeon's threads (numba) over the kernels; the features do not depend on it. ``fit_transform``
+        stacks a TrialSet once.
     random_state : int, optional
 
     Attributes
@@ -128,23 +130,37 @@ class RocketFeatures(TransformerMixin, BaseEstimator):
         return check_array3d(X)
 
     def fit(self, X, y=None):
+        self._fit(X)
+        return self
+
+    def fit_transform(self, X, y=None, **fit_params) -> np.ndarray:
+        """``fit(X).transform(X)`` with ``X`` stacked once (a TrialSet's ``to_array`` is most of the cost)."""
+        data = self._fit(X)
+        return np.asarray(self.rocket_.transform(data), dtype=float)
+
+    def _fit(self, X) -> np.ndarray:
+        """Fit the kernels; returns the stacked, lengthened training data."""
         self._validate_params()
         if isinstance(X, TrialSet):
             self.eps_ = list(self.eps) if self.eps is not None else X._common([t.eps for t in X], "EP")
-            _, names = X.to_array(self.eps_, self.modalities, n_timepoints=2, return_names=True, antialias=False)
+            data, names = X.to_array(
+                self.eps_, self.modalities, n_timepoints=self.n_timepoints, align="resample", antialias=True,
+                return_names=True,
+            )
             self.modalities_ = list(dict.fromkeys(n.split("/")[1] for n in names))
             self.channel_names_ = names
         else:
             self.eps_ = self.modalities_ = None
-        data = self._to_array(X, self.n_timepoints)
+            data = self._to_array(X, self.n_timepoints)
         self.n_timepoints_ = data.shape[2]
         self.n_features_in_ = data.shape[1]
         data = _lengthen(data, self.min_length, self.short)
         cls = _import_rocket(self.variant)
+        # aeon parallelises over kernels with numba threads (n_jobs), not joblib: a Dask backend does not reach it
         self.rocket_ = cls(n_kernels=self.n_kernels, n_jobs=self.n_jobs, random_state=self.random_state)
         self.rocket_.fit(data)
         self.n_features_out_ = int(self.rocket_.transform(data[:1]).shape[1])
-        return self
+        return data
 
     def transform(self, X) -> np.ndarray:
         check_is_fitted(self, "rocket_")

@@ -9,7 +9,10 @@ disc centre, which suits a dome sensor that touches objects at any angle.
 
 Speed: the basis ``(n + 1) / pi * R_nm(rho) * exp(-i m theta)`` depends only on the image size,
 disc and degree, so it is computed once, cached, and applied to a whole batch as one real matrix
-product (``benchmarks/bench_zernike.py`` compares it with a per-pixel loop and with mahotas).
+product (``benchmarks/bench_zernike.py`` compares it with a per-pixel loop and with mahotas). The
+product runs with one BLAS thread (``threadpoolctl``): a (64 x pixels) by (pixels x 2 moments)
+product is too small to share, and the default OpenBLAS threading made it several times slower;
+``n_jobs`` spreads batches of 64 images over processes instead.
 """
 
 from __future__ import annotations
@@ -23,9 +26,11 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.decomposition import PCA
 from sklearn.pipeline import Pipeline
 from sklearn.utils._param_validation import Interval, StrOptions
+from threadpoolctl import threadpool_limits
 
 from ..preprocessing._image_input import collect_images
 from ..preprocessing._images import _LUMA
+from ._phac_static import run_batches
 
 __all__ = ["ZernikeMoments", "zernike_pca", "zernike_orders"]
 
@@ -138,6 +143,9 @@ class ZernikeMoments(TransformerMixin, BaseEstimator):
     image : str, optional
         Which images of a TrialSet (``"tactile"``, ``"object:<view>"``…); see the input contract
         in :mod:`hapticlearn.preprocessing`.
+    n_jobs : int or None, default=None
+        Parallel workers (joblib) over batches of 64 images; ``None`` is 1 unless inside a
+        ``joblib.parallel_config``. The batches do not depend on ``n_jobs``: same values bitwise.
 
     Examples
     --------
@@ -154,14 +162,16 @@ class ZernikeMoments(TransformerMixin, BaseEstimator):
         "center": [tuple, list, StrOptions({"mass"}), None],
         "normalise": [StrOptions({"standardise", "sum"}), None],
         "image": [str, None],
+        "n_jobs": [Integral, None],
     }
 
-    def __init__(self, *, degree=15, radius=None, center=None, normalise="standardise", image=None):
+    def __init__(self, *, degree=15, radius=None, center=None, normalise="standardise", image=None, n_jobs=None):
         self.degree = degree
         self.radius = radius
         self.center = center
         self.normalise = normalise
         self.image = image
+        self.n_jobs = n_jobs
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -217,23 +227,35 @@ class ZernikeMoments(TransformerMixin, BaseEstimator):
         n_moments = len(zernike_orders(self.degree))
         out = np.empty((len(images), n_moments))
         if isinstance(self.center, str):
+            batches = [list(range(i, min(i + _BATCH, len(images)))) for i in range(0, len(images), _BATCH)]
+        else:
+            by_shape: dict[tuple[int, int], list[int]] = {}
             for i, img in enumerate(images):
-                radius, center = self._geometry(img.shape, img)
-                inside, rho, theta = _disc_geometry(img.shape, radius, center)
-                pixels = self._normalised(img.ravel()[inside][None, :], radius, [i])
-                out[i] = self._magnitudes(pixels @ _basis(rho, theta, self.degree).T)[0]
-            return out
-        by_shape: dict[tuple[int, int], list[int]] = {}
-        for i, img in enumerate(images):
-            by_shape.setdefault(img.shape, []).append(i)
-        for shape, index in by_shape.items():
-            radius, center = self._geometry(shape)
-            inside, basis = _cached_basis(shape, radius, center, int(self.degree))
-            for start in range(0, len(index), 64):  # bound memory on large batches
-                chunk = index[start : start + 64]
-                pixels = np.stack([images[i].ravel()[inside] for i in chunk])
-                out[chunk] = self._magnitudes(self._normalised(pixels, radius, chunk) @ basis.T)
+                by_shape.setdefault(img.shape, []).append(i)
+            batches = [index[i : i + _BATCH] for index in by_shape.values() for i in range(0, len(index), _BATCH)]
+        parts = run_batches(
+            _zernike_batch, [(self, [images[i] for i in b], b) for b in batches], n_jobs=self.n_jobs,
+            desc="Zernike moments",
+        )
+        for batch, values in zip(batches, parts):
+            out[batch] = values
         return out
+
+    def _batch(self, images: list[np.ndarray], index: list[int]) -> np.ndarray:
+        """Magnitudes of a batch of images (one shape unless ``center="mass"``), with one BLAS thread."""
+        with threadpool_limits(1, user_api="blas"):
+            if isinstance(self.center, str):
+                out = np.empty((len(images), len(zernike_orders(self.degree))))
+                for row, (i, img) in enumerate(zip(index, images)):
+                    radius, center = self._geometry(img.shape, img)
+                    inside, rho, theta = _disc_geometry(img.shape, radius, center)
+                    pixels = self._normalised(img.ravel()[inside][None, :], radius, [i])
+                    out[row] = self._magnitudes(pixels @ _basis(rho, theta, self.degree).T)[0]
+                return out
+            radius, center = self._geometry(images[0].shape)
+            inside, basis = _cached_basis(images[0].shape, radius, center, int(self.degree))
+            pixels = np.stack([img.ravel()[inside] for img in images])
+            return self._magnitudes(self._normalised(pixels, radius, index) @ basis.T)
 
     @staticmethod
     def _magnitudes(parts: np.ndarray) -> np.ndarray:
@@ -242,6 +264,14 @@ class ZernikeMoments(TransformerMixin, BaseEstimator):
     def get_feature_names_out(self, input_features=None) -> np.ndarray:
         """``zernike_n{n}_m{m}`` for every order."""
         return np.asarray([f"zernike_n{n}_m{m}" for n, m in zernike_orders(self.degree)], dtype=object)
+
+
+#: Images per matrix product (bounds memory on large batches) and per parallel task.
+_BATCH = 64
+
+
+def _zernike_batch(fx: ZernikeMoments, images: list[np.ndarray], index: list[int]) -> np.ndarray:
+    return fx._batch(images, index)
 
 
 def zernike_pca(

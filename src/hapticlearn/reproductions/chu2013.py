@@ -80,14 +80,17 @@ PUBLISHED: dict[str, dict[str, Any]] = {
 FAST_GRID = {"learning_rate": [0.2], "n_estimators": [20], "max_depth": [2]}
 
 
-def _learners(feats, fast: bool, seed: int) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``(pipelines, X)`` for :meth:`Evaluation.run`: the estimators, and the HMM scores' per-adjective input."""
+def _learners(feats, fast: bool, seed: int, n_jobs: int | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(pipelines, X)`` for :meth:`Evaluation.run`: the estimators, and the HMM scores' per-adjective input.
+
+    ``n_jobs`` goes to the boosting grid searches (most of the time) and the forest; scores do not depend on it.
+    """
     ep_cols = ep_columns_from_names([c.replace("__", "/", 1) for c in feats.features().columns])
     grid = FAST_GRID if fast else None
     cv = 2 if fast else 3
     learners: dict[str, Any] = {
-        "static_best_ep": StaticBestEPClassifier(ep_cols, param_grid=grid, cv=cv, random_state=seed),
-        "static_all_eps": StaticAllEPsClassifier(param_grid=grid, cv=cv, random_state=seed),
+        "static_best_ep": StaticBestEPClassifier(ep_cols, param_grid=grid, cv=cv, random_state=seed, n_jobs=n_jobs),
+        "static_all_eps": StaticAllEPsClassifier(param_grid=grid, cv=cv, random_state=seed, n_jobs=n_jobs),
         "svm_hmm_scores": LinearSVMCV(C_grid=(0.1, 1.0) if fast else (0.01, 0.1, 1.0, 10.0), cv=cv,
                                       random_state=seed),
         "logreg_all_eps": make_pipeline(
@@ -96,7 +99,7 @@ def _learners(feats, fast: bool, seed: int) -> tuple[dict[str, Any], dict[str, A
         ),
         "random_forest_all_eps": make_classifier(
             "random_forest", random_state=seed, n_estimators=300, class_weight="balanced_subsample",
-            min_samples_leaf=2,
+            min_samples_leaf=2, n_jobs=n_jobs,
         ),
     }
     if fast:  # CI: the all-EPs boosting (188 features) and the forest are the slow ones
@@ -144,17 +147,20 @@ def headline(results: Results, *, n_boot: int = 1000) -> dict[str, dict[str, Any
     description="haptic adjectives on the Penn PHAC-2 features with Penn's own splits, vs the published F1",
     default_data=DATASET,
 )
-def run(out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0) -> dict[str, Any]:
+def run(
+    out_dir: str | Path, *, data: str | Path | None = None, fast: bool = False, seed: int = 0, n_jobs: int = 1
+) -> dict[str, Any]:
     """Every learner on every adjective's Penn split through :class:`Evaluation`; the :class:`Results` go to
     ``out_dir`` (``Results.load(out_dir)``), with the published figures and :func:`headline` in its record.
 
-    ``data`` is the data home (default ``$HAPTICLEARN_DATA``). Returns the results as JSON with the headline as
-    ``summary``.
+    ``data`` is the data home (default ``$HAPTICLEARN_DATA``). ``n_jobs`` (joblib workers, ``-1`` all cores) runs
+    the boosting grid searches in parallel; the results do not depend on it. Returns the results as JSON with the
+    headline as ``summary``.
     """
     out_dir = check_out_dir(out_dir)  # refused before the training, not after it
     evaluation = Evaluation(TASK, out=out_dir, random_state=seed, data_home=data)
     feats = evaluation.load().source
-    pipelines, X = _learners(feats, fast, seed)
+    pipelines, X = _learners(feats, fast, seed, n_jobs)
     results = evaluation.run(pipelines, X=X, leaky=LEAKY)
     top = headline(results)
     for name, entry in top.items():
