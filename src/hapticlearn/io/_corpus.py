@@ -258,17 +258,58 @@ class _Agreement:
                 )
 
 
-def _merged(tables: list[pd.DataFrame], paths: list[Path], what: str) -> pd.DataFrame:
-    """Merge per-shard tables (objects may recur across shards, with the same values); name the shard that disagrees."""
-    try:
-        return _merge_tables(tables, what)
-    except ValueError:
-        for i in range(1, len(tables)):
-            try:
-                _merge_tables(tables[: i + 1], what)
-            except ValueError as err:
-                raise FormatError(f"{paths[i]}: {err} (an earlier shard has other values)") from None
-        raise
+class _ShardStream:
+    """Opens the shards of a corpus one after the other, checking each against those before it.
+
+    Iterating yields ``(path, trials)``; only the current shard's tables are held (plus every trial
+    id seen, for the uniqueness check, and the merged object and multilabel tables, which are small),
+    so :func:`transform_by_shard` can walk a corpus of any size.
+    """
+
+    def __init__(self, source: str | Path | Sequence[str | Path], *, preload: bool, verify: bool) -> None:
+        self.paths, self.entries, self.folder = _shard_files(source)
+        self.preload, self.verify = preload, verify
+        self.objects: pd.DataFrame | None = None
+        self.multilabels: dict[str, pd.DataFrame] = {}
+
+    def _merge(self, table: pd.DataFrame, old: pd.DataFrame | None, path: Path, what: str) -> pd.DataFrame:
+        if old is None:
+            return table
+        try:
+            return _merge_tables([old, table], what)
+        except ValueError as err:  # an object in two shards with different labels
+            raise FormatError(f"{path}: {err} (an earlier shard has other values)") from None
+
+    def __iter__(self) -> Iterator[tuple[Path, TrialSet]]:
+        from ._hdf5 import read_trialset
+
+        owner: dict[str, Path] = {}
+        agreement: _Agreement | None = None
+        for k, path in enumerate(self.paths):
+            entry = self.entries[k] if self.entries is not None else None
+            if self.verify and entry is not None and entry.get("sha256") is not None:
+                if _sha256(path) != entry["sha256"]:
+                    raise FormatError(
+                        f"{path}: SHA-256 differs from the one in {MANIFEST_NAME} (damaged or replaced)"
+                    )
+            ts = read_trialset(path, preload=self.preload)
+            if entry is not None and len(ts) != entry["n_trials"]:
+                raise FormatError(f"{path}: {len(ts)} trials, but {MANIFEST_NAME} records {entry['n_trials']}")
+            version = _schema_version(path)
+            if agreement is None:
+                agreement = _Agreement(path, version, ts)
+            else:
+                agreement.check(path, version, ts)
+            for tid in ts.trial_ids:
+                other = owner.setdefault(tid, path)
+                if other is not path:
+                    raise ValueError(f"trial id {tid!r} is in two shards: {other} and {path}")
+            self.objects = self._merge(ts.objects, self.objects, path, "objects table")
+            for task, table in ts.multilabels.items():
+                self.multilabels[task] = self._merge(
+                    table, self.multilabels.get(task), path, f"multilabel task {task!r}"
+                )
+            yield path, ts
 
 
 # -- opening -------------------------------------------------------------------------------------
@@ -310,37 +351,10 @@ def open_corpus(
     ValueError
         A trial id in two shards, naming both.
     """
-    from ._hdf5 import read_trialset
-
-    paths, entries, folder = _shard_files(source)
-    parts: list[TrialSet] = []
-    owner: dict[str, Path] = {}
-    agreement: _Agreement | None = None
-    for k, path in enumerate(progress(paths, desc="opening shards", verbose=verbose)):
-        if verify and entries is not None:
-            expected = entries[k].get("sha256")
-            if expected is not None and _sha256(path) != expected:
-                raise FormatError(
-                    f"{path}: SHA-256 differs from the one in {MANIFEST_NAME} (the shard is damaged or was replaced)"
-                )
-        ts = read_trialset(path, preload=preload)
-        if entries is not None and len(ts) != entries[k]["n_trials"]:
-            raise FormatError(f"{path}: {len(ts)} trials, but {MANIFEST_NAME} records {entries[k]['n_trials']}")
-        version = _schema_version(path)
-        if agreement is None:
-            agreement = _Agreement(path, version, ts)
-        else:
-            agreement.check(path, version, ts)
-        for tid in ts.trial_ids:
-            other = owner.setdefault(tid, path)
-            if other is not path:
-                raise ValueError(f"trial id {tid!r} is in two shards: {other} and {path}")
-        parts.append(ts)
-    objects = _merged([ts.objects for ts in parts], paths, "objects table")
-    multilabels = {
-        task: _merged([ts.multilabels[task] for ts in parts], paths, f"multilabel task {task!r}")
-        for task in parts[0].multilabels
-    }
+    shards = _ShardStream(source, preload=preload, verify=verify)
+    parts = [ts for _, ts in progress(shards, desc="opening shards", total=len(shards.paths), verbose=verbose)]
+    paths, folder = shards.paths, shards.folder
+    objects, multilabels = shards.objects, shards.multilabels
     images: dict[str, dict[str, Any]] = {}
     for ts in parts:  # an object in several shards: its images are stored in each; the first copy is used
         for obj, views in ts.object_images.items():
@@ -504,7 +518,9 @@ def transform_by_shard(
         E.g. :class:`~hapticlearn.features.ChannelStatistics` fitted on a sample of the corpus.
     corpus : TrialSet or path(s)
         A TrialSet (a :class:`ShardedTrialSet` from :func:`open_corpus`, or any other), or what
-        :func:`open_corpus` opens.
+        :func:`open_corpus` opens. Given paths, the shards are opened one at a time (and checked
+        against each other as :func:`open_corpus` checks them), so not even the tables of the
+        whole corpus are held: the bounded way for a corpus of any size.
     batch : int, optional
         Trials per call to ``transform``. Default: one shard per call for a
         :class:`ShardedTrialSet`, 256 trials otherwise.
@@ -521,18 +537,22 @@ def transform_by_shard(
     check_is_fitted(transformer)
     if batch is not None and (isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1):
         raise ValueError(f"batch must be an integer >= 1, got {batch!r}")
-    if not isinstance(corpus, TrialSet):
-        corpus = open_corpus(corpus)
-    if not len(corpus):
-        raise ValueError("transform_by_shard on an empty corpus")
-    if batch is None and isinstance(corpus, ShardedTrialSet) and corpus.n_shards:
-        bounds = corpus.shard_bounds
-    else:
-        step = 256 if batch is None else int(batch)
-        bounds = [(a, min(a + step, len(corpus))) for a in range(0, len(corpus), step)]
     outputs = []
-    for start, stop in progress(bounds, desc="features by shard", verbose=verbose):
-        outputs.append(transformer.transform(corpus[start:stop]))
+    if not isinstance(corpus, TrialSet):  # a folder or files: one shard open at a time, checked as it comes
+        stream = _ShardStream(corpus, preload=False, verify=False)
+        for _, shard in progress(stream, desc="features by shard", total=len(stream.paths), verbose=verbose):
+            step = len(shard) if batch is None else int(batch)
+            outputs.extend(transformer.transform(shard[a : a + step]) for a in range(0, len(shard), step))
+    else:
+        if not len(corpus):
+            raise ValueError("transform_by_shard on an empty corpus")
+        if batch is None and isinstance(corpus, ShardedTrialSet) and corpus.n_shards:
+            bounds = corpus.shard_bounds
+        else:
+            step = 256 if batch is None else int(batch)
+            bounds = [(a, min(a + step, len(corpus))) for a in range(0, len(corpus), step)]
+        for start, stop in progress(bounds, desc="features by shard", verbose=verbose):
+            outputs.append(transformer.transform(corpus[start:stop]))
     if isinstance(outputs[0], pd.DataFrame):
         return pd.concat(outputs, ignore_index=True)
     return np.concatenate([np.asarray(o) for o in outputs], axis=0)

@@ -267,8 +267,13 @@ def test_transform_by_shard_paths_dataframes_and_unfitted(tmp_path):
     assert isinstance(frame, pd.DataFrame) and frame.shape == (7, 24) and list(frame.index) == list(range(7))
     with pytest.raises(NotFittedError):
         transform_by_shard(ChannelStatistics(), tmp_path / "c")
+    np.testing.assert_array_equal(transform_by_shard(stats, tmp_path / "c", batch=2), stats.transform(trials))
     with pytest.raises(ValueError, match="batch must be an integer >= 1"):
         transform_by_shard(stats, trials, batch=0)
+    # given paths, shards are opened one at a time and still checked against each other
+    folder = _two_shards(tmp_path / "dup", _arrays_trialset(2, prefix="a"))
+    with pytest.raises(ValueError, match=r"trial id 'a000' is in two shards"):
+        transform_by_shard(stats, folder)
 
 
 # -- simulated corpora -------------------------------------------------------------------------------------
