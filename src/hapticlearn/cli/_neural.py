@@ -12,9 +12,11 @@ import typer
 
 from ._util import AsJson, Overwrite, console, fail, new_table, print_json
 
-#: The fields of a tune config, and the most Optuna trials one may ask for.
-_TUNE_KEYS = {"estimator", "params", "space", "data", "n_trials", "timeout", "storage", "study_name", "random_state"}
+#: The fields of a tune config, the most Optuna trials one may ask for, and the most workers one command starts.
+_TUNE_KEYS = {"estimator", "params", "space", "data", "n_trials", "timeout", "storage", "study_name", "random_state",
+              "n_workers", "heartbeat_interval", "grace_period", "max_retry"}
 MAX_TUNE_TRIALS = 10_000
+MAX_TUNE_WORKERS = 256
 
 
 def _load_tune_data(spec: dict[str, Any]):
@@ -43,15 +45,32 @@ def _load_tune_data(spec: dict[str, Any]):
     raise ValueError("data must give 'file: PATH.npz' (X, y, groups) or 'preset: nico'")
 
 
-def tune_from_config(config_path: Path) -> dict[str, Any]:
+def _check_count(config_path: Path, name: str, value: Any, low: int, high: int | None = None) -> None:
+    """Refuse a config count that is not an integer in ``[low, high]``, naming the file and the field."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+        limit = f"from {low} to {high:,}" if high is not None else f">= {low}"
+        raise ValueError(f"{config_path}: {name} must be an integer {limit}, got {value!r}")
+
+
+def tune_from_config(
+    config_path: Path,
+    *,
+    storage: str | None = None,
+    n_workers: int | None = None,
+    random_state: int | None = None,
+) -> dict[str, Any]:
     """Run the search a YAML file describes; returns the best trial as a dict.
 
     Keys: ``estimator`` (a class name of :data:`hapticlearn.models.torch.ESTIMATORS`), ``params``,
     ``space`` (``table1`` or a mapping name -> [kind, low, high]), ``data``, ``n_trials``, ``timeout``,
-    ``storage`` (SQLite file, default beside the config), ``study_name``, ``random_state``.
+    ``storage`` (SQLite file, default beside the config, or a ``postgresql://`` URL), ``study_name``,
+    ``random_state``, ``n_workers`` (worker processes), ``heartbeat_interval``, ``grace_period`` (seconds)
+    and ``max_retry`` (of a dead worker's trial). ``storage``, ``n_workers`` and ``random_state`` given
+    here (the command's options) win over the file's.
     """
     from ..evaluation._runner import check_param_sizes
     from ..models.torch import ESTIMATORS, tune
+    from ..models.torch._tune import _redact
     from ..utils._yaml import load_yaml
 
     config = load_yaml(config_path) or {}
@@ -74,12 +93,22 @@ def tune_from_config(config_path: Path) -> dict[str, Any]:
     n_trials = config.get("n_trials", 20)
     if isinstance(n_trials, bool) or not isinstance(n_trials, int) or not 1 <= n_trials <= MAX_TUNE_TRIALS:
         raise ValueError(f"n_trials must be an integer from 1 to {MAX_TUNE_TRIALS:,}, got {n_trials!r}")
+    n_workers = config.get("n_workers", 1) if n_workers is None else n_workers
+    _check_count(config_path, "n_workers", n_workers, 1, MAX_TUNE_WORKERS)
+    heartbeat_interval = config.get("heartbeat_interval", 60)
+    _check_count(config_path, "heartbeat_interval", heartbeat_interval, 1)
+    grace_period = config.get("grace_period")
+    if grace_period is not None:
+        _check_count(config_path, "grace_period", grace_period, 1)
+    max_retry = config.get("max_retry", 3)
+    if max_retry is not None:
+        _check_count(config_path, "max_retry", max_retry, 0)
     estimator = ESTIMATORS[name](**params)
     space = config.get("space", "table1")
     if isinstance(space, dict):
         space = {k: tuple(v) for k, v in space.items()}
     X, y, groups = _load_tune_data(config.get("data") or {})
-    storage = config.get("storage", str(Path(config_path).with_suffix(".db")))
+    storage = storage or config.get("storage") or str(Path(config_path).with_suffix(".db"))
     study = tune(
         estimator,
         X,
@@ -90,13 +119,21 @@ def tune_from_config(config_path: Path) -> dict[str, Any]:
         timeout=config.get("timeout"),
         storage=storage,
         study_name=config.get("study_name"),
-        random_state=config.get("random_state", 0),
+        random_state=config.get("random_state", 0) if random_state is None else random_state,
+        n_workers=n_workers,
+        heartbeat_interval=heartbeat_interval,
+        grace_period=grace_period,
+        max_retry=max_retry,
     )
+    states = [t.state.name for t in study.get_trials(deepcopy=False)]
     best = study.best_trial
     return {
         "study": study.study_name,
-        "storage": storage,
-        "n_trials": len(study.trials),
+        "storage": _redact(str(storage)),
+        "n_trials": states.count("COMPLETE") + states.count("PRUNED"),
+        "n_pruned": states.count("PRUNED"),
+        "n_failed": states.count("FAIL"),
+        "n_workers": n_workers,
         "best_value": best.value,
         "best_params": best.params,
     }
@@ -115,10 +152,25 @@ def register(app: typer.Typer) -> None:
         out: Annotated[
             Path | None, typer.Option("--out", "-o", help="Also write the best trial to this JSON file.")
         ] = None,
+        storage: Annotated[
+            str | None,
+            typer.Option("--storage", help="Study storage: a SQLite file (default CONFIG.db) or an RDB URL "
+                         "such as postgresql://user:password@host:5432/db that other workers and machines join."),
+        ] = None,
+        n_workers: Annotated[
+            int | None,
+            typer.Option("--n-workers", "-w", min=1, max=MAX_TUNE_WORKERS,
+                         help="Worker processes started here, each joining the study (default: the config's, 1)."),
+        ] = None,
+        random_state: Annotated[
+            int | None,
+            typer.Option("--random-state", help="Study seed (default: the config's, 0); give each machine "
+                         "that joins one study its own."),
+        ] = None,
         overwrite: Overwrite = False,
         as_json: AsJson = False,
     ) -> None:
-        """Search hyperparameters with Optuna; the study resumes from its SQLite file."""
+        """Search hyperparameters with Optuna; rerunning the command resumes the study from its storage."""
         from ..utils import write_json
 
         if not config.is_file():
@@ -126,7 +178,7 @@ def register(app: typer.Typer) -> None:
         if out is not None and out.exists() and not overwrite:
             fail(f"{out} exists; pass --overwrite to replace it")
         try:
-            result = tune_from_config(config)
+            result = tune_from_config(config, storage=storage, n_workers=n_workers, random_state=random_state)
         except ImportError as err:
             fail(f"{err}; install the 'torch' and 'hpo' extras")
         except (ValueError, KeyError, FileNotFoundError) as err:
@@ -136,7 +188,9 @@ def register(app: typer.Typer) -> None:
         if as_json:
             print_json(result)
             return
-        title = f"study {result['study']}: best of {result['n_trials']} trials (objective {result['best_value']:.4g})"
+        failed = f", {result['n_failed']} failed" if result["n_failed"] else ""
+        title = (f"study {result['study']}: best of {result['n_trials']} trials{failed} "
+                 f"(objective {result['best_value']:.4g})")
         table = new_table("parameter", "best value", title=title, title_justify="left")
         for key, value in result["best_params"].items():
             table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
