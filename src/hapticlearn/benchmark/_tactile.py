@@ -28,14 +28,17 @@ from ..models import (
     ep_columns_from_names,
     make_classifier,
 )
+from ..preprocessing import subsample_to
 from ._protocols import RepeatedObjectGroupKFold
 from ._spec import BenchmarkPipeline, BenchmarkSetup, BenchmarkTask, register_benchmark_task
-from ._threshold import ObjectThresholdClassifier
+from ._threshold import ObjectSelectThresholdClassifier, ObjectThresholdClassifier
 
 __all__: list[str] = []
 
 #: Time points every raw series is resampled to (gao2020's 200).
 N_TIMEPOINTS = 200
+#: Time points of the haptic image (paper 001's 32 x 32 layout has 32).
+HAPTIC_IMAGE_POINTS = 32
 #: chu2013's fast grid of the boosting learner.
 FAST_GRID = {"learning_rate": [0.2], "n_estimators": [20], "max_depth": [2]}
 
@@ -65,6 +68,23 @@ def _soft_vote(seed: int, fast: bool):
     return VotingClassifier([("logreg", _logreg(seed)), ("hgb", _hgb(seed, True))], voting="soft")
 
 
+def _ep_logreg(seed: int, columns: list[int]):
+    """The quantile logistic regression on one EP's columns only (feature selection by EP, as paper 004)."""
+    from sklearn.compose import ColumnTransformer
+
+    return make_pipeline(ColumnTransformer([("ep", "passthrough", list(columns))]), _logreg(seed))
+
+
+def _select_threshold(seed: int, fast: bool):
+    """Per adjective, the best of logistic regressions (all features, two strengths, each EP alone) and the soft
+    vote, with its threshold, chosen by F1 on inner object folds (:class:`ObjectSelectThresholdClassifier`)."""
+    candidates = [("logreg", _logreg(seed)), ("logreg_C0.01", _logreg(seed, C=0.01))]
+    if not fast:
+        candidates.append(("vote", _soft_vote(seed, fast)))
+    candidates += [(f"logreg_{ep}", _ep_logreg(seed, cols)) for ep, cols in PENN_EP_COLUMNS.items()]
+    return ObjectSelectThresholdClassifier(candidates, cv=3, random_state=seed)
+
+
 def _rocket(kind: str, seed: int, fast: bool):
     return make_classifier(kind, random_state=seed, n_kernels=1000 if fast else 4000)
 
@@ -75,6 +95,16 @@ def _tactile_cnn(seed: int, fast: bool, *, max_epochs: int = 60):
 
     return TactileCNNClassifier(max_epochs=3 if fast else max_epochs, lr=1e-3, batch_size=32, patience=10,
                                 dropout=0.3, validation_fraction=0.2, random_state=seed, device="cpu")
+
+
+def _haptic_image_cnn(seed: int, fast: bool, *, max_epochs: int = 60, multilabel: bool = False):
+    """The haptic-image CNN of paper 001 on the raw signals as a channels x 32 image (grouped convolutions per
+    channel), one head per adjective for the multilabel tasks; the engine's early stopping on training objects."""
+    from ..models.torch import HapticImageCNNClassifier
+
+    return HapticImageCNNClassifier(max_epochs=3 if fast else max_epochs, lr=1e-3, batch_size=32, patience=10,
+                                    validation_fraction=0.2, category_from_heads=not multilabel, random_state=seed,
+                                    device="cpu")
 
 
 def _float32(X: np.ndarray) -> np.ndarray:
@@ -145,6 +175,10 @@ def _penn_pipelines(per_label: bool) -> dict[str, BenchmarkPipeline]:
             lambda seed, fast: wrap(ObjectThresholdClassifier(_soft_vote(seed, fast), cv=3, random_state=seed)),
             "static", description="soft vote of the logistic regression and boosting, threshold tuned on inner "
             "object folds"),
+        "select_threshold": BenchmarkPipeline(
+            lambda seed, fast: wrap(_select_threshold(seed, fast)), "static", slow=not per_label,
+            description="per adjective: logistic regressions (all features, C 0.1 / 0.01, each EP alone) and the "
+            "soft vote, the best with its threshold chosen by F1 on inner object folds"),
         "hgb_static": BenchmarkPipeline(
             lambda seed, fast: wrap(_hgb(seed, fast)), "static",
             description="188 static features → HistGradientBoosting"),
@@ -190,6 +224,8 @@ def _raw_inputs(trials, memory, key: str, *, fingers=None) -> dict[str, Any]:
 
     cached = memory.cache(compute, ignore=["trials"]) if memory is not None else compute
     out = cached(key, len(trials), trials=trials)
+    # paper 001's image: every channel sub-sampled (its "compression") to 32 points, channels as rows
+    out["haptic_image"] = np.ascontiguousarray(subsample_to(out["raw"], HAPTIC_IMAGE_POINTS))
     return {k: v for k, v in out.items() if v is not None}
 
 
@@ -259,6 +295,11 @@ def _raw_pipelines(*, multilabel: bool = False, static: bool = False, cnn_epochs
     pipes["tactile_cnn"] = BenchmarkPipeline(
         lambda seed, fast: net(_tactile_cnn(seed, fast, max_epochs=cnn_epochs)), "raw", family="neural",
         description=f"tactile 1D CNN of paper 000 ({cnn_epochs} epochs max, early stopping on training objects)")
+    pipes["haptic_image_cnn"] = BenchmarkPipeline(
+        lambda seed, fast: net(_haptic_image_cnn(seed, fast, max_epochs=cnn_epochs, multilabel=multilabel)),
+        "haptic_image", family="neural",
+        description=f"haptic-image CNN of paper 001 on channels x {HAPTIC_IMAGE_POINTS} images ({cnn_epochs} epochs "
+        "max, early stopping on training objects)")
     if multilabel:  # rocket's ridge takes a 0/1 label matrix as it is
         pipes["minirocket"] = BenchmarkPipeline(lambda seed, fast: _rocket("minirocket", seed, fast), "raw",
                                                 description="MiniRocket → ridge (one output per adjective)")

@@ -230,6 +230,95 @@ class TouchSequenceProduct(ClassifierMixin, BaseEstimator):
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
 
 
+class DeepLateFusionCases(ClassifierMixin, BaseEstimator):
+    """Deep late fusion (:class:`~hapticlearn.fusion.DeepFusionClassifier`, ``kind="late"``) on VT60's cases.
+
+    The benchmark's training rows hold a photo *or* a touch sequence; a deep fusion network wants paired rows.
+    ``fit`` gives it every photo and every touch alone (the other modality missing, NaN) plus ``n_pairs`` times as
+    many pairs of a training photo and a training touch *of the same class* (drawn with ``random_state``; training
+    data only), so the late-fusion head learns to weigh the two. ``predict_proba`` pairs a case's photo with each
+    of its touches and averages the log posteriors over the touches (a photo is counted once, not once per touch).
+    """
+
+    def __init__(self, estimator, *, n_pairs: int = 2, random_state: int | None = None):
+        self.estimator = estimator
+        self.n_pairs = n_pairs
+        self.random_state = random_state
+
+    @staticmethod
+    def _parts(X):
+        from ..fusion._posterior import _available
+
+        vision, touch = X.get("vision"), X.get("touch")
+        touch = np.asarray(touch, dtype=np.float32)
+        has_v = _available(vision, len(touch))
+        V = np.full((len(touch), len(next(np.asarray(v, dtype=float) for v, h in zip(vision, has_v) if h))),
+                    np.nan, dtype=np.float32)
+        for i in np.flatnonzero(has_v):
+            V[i] = np.asarray(vision[i], dtype=np.float32).ravel()
+        return V, touch
+
+    def fit(self, X, y):
+        from .. import MultimodalArrays
+
+        y = np.asarray(y)
+        V, T = self._parts(X)
+        has_v = ~np.isnan(V).all(axis=1)
+        flat = T.reshape(-1, T.shape[2])
+        keep = ~np.isnan(flat).all(axis=1)
+        t_rows, t_y = flat[keep], np.repeat(y, T.shape[1])[keep]
+        v_rows, v_y = V[has_v], y[has_v]
+        rng = np.random.default_rng(self.random_state)
+        pv, pt, py = [], [], []
+        for c in np.unique(np.concatenate([v_y, t_y])):
+            vi, ti = np.flatnonzero(v_y == c), np.flatnonzero(t_y == c)
+            if len(vi) and len(ti):
+                n = self.n_pairs * max(len(vi), len(ti))
+                pv.append(v_rows[rng.choice(vi, n)])
+                pt.append(t_rows[rng.choice(ti, n)])
+                py.append(np.full(n, c, dtype=y.dtype))
+        nan_v = np.full((len(t_rows), V.shape[1]), np.nan, dtype=np.float32)
+        nan_t = np.full((len(v_rows), T.shape[2]), np.nan, dtype=np.float32)
+        Xv = np.vstack([v_rows, nan_v, *pv])
+        Xt = np.vstack([nan_t, t_rows, *pt])
+        yy = np.concatenate([v_y, t_y, *py])
+        self.estimator_ = clone(self.estimator).fit(MultimodalArrays({"vision": Xv, "touch": Xt}), yy)
+        self.classes_ = self.estimator_.classes_
+        return self
+
+    def predict_proba(self, X) -> np.ndarray:
+        from .. import MultimodalArrays
+
+        V, T = self._parts(X)
+        n, m, _ = T.shape
+        logp = np.zeros((n, len(self.classes_)))
+        count = np.zeros(n)
+        for j in range(m):
+            has_t = ~np.isnan(T[:, j]).all(axis=1)
+            rows = np.flatnonzero(has_t | ((j == 0) & ~np.isnan(V).all(axis=1)))
+            if not len(rows):
+                continue
+            p = self.estimator_.predict_proba(MultimodalArrays({"vision": V[rows], "touch": T[rows, j]}))
+            logp[rows] += np.log(np.clip(p, 1e-9, None))
+            count[rows] += 1
+        logp /= np.maximum(count, 1)[:, None]
+        p = np.exp(logp - logp.max(axis=1, keepdims=True))
+        return p / p.sum(axis=1, keepdims=True)
+
+    def predict(self, X) -> np.ndarray:
+        return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+
+def _deep_late(seed: int, fast: bool):
+    """Deep late fusion of EfficientNet vision and pixel touch, trained by the engine (modality dropout; early
+    stopping on a stratified 15 % of the training rows, which are already training objects only)."""
+    from ..fusion import DeepFusionClassifier
+
+    return DeepLateFusionCases(DeepFusionClassifier(kind="late", max_epochs=5 if fast else 40, patience=5,
+                                                    validation_fraction=0.15, random_state=seed, device="cpu"),
+                               random_state=seed)
+
+
 def _touch(seed: int, fast: bool):
     """Pixel PCA + SVM on one touch disc, posteriors multiplied over the touches of a case."""
     return TouchSequenceProduct(make_pipeline(StandardScaler(), PCA(20 if fast else 50, random_state=seed),
@@ -298,6 +387,11 @@ def _pipelines() -> dict[str, BenchmarkPipeline]:
         pipes[f"product_effnet_both/{m}"] = BenchmarkPipeline(
             fused(PosteriorProductFusion, "effnet", _touch_logreg, m), "touch_effnet", family="fusion",
             description=f"posterior product of EfficientNet vision and EfficientNet touch, {m} touch(es)")
+    for m in (1, 11):
+        pipes[f"deep_late_effnet_pixels/{m}"] = BenchmarkPipeline(
+            lambda seed, fast, m=m: make_pipeline(SequencePrefix(m), _deep_late(seed, fast)), "effnet",
+            family="fusion", description=f"deep late fusion (engine-trained) of EfficientNet vision and pixel "
+            f"touch, {m} touch(es)")
     pipes["touch_small_cnn/1"] = BenchmarkPipeline(fused(PosteriorProductFusion, "", _touch_cnn, 1), "effnet",
                                                    family="neural", description="small CNN on one touch disc")
     pipes["touch_small_cnn/11"] = BenchmarkPipeline(fused(PosteriorProductFusion, "", _touch_cnn, 11), "effnet",
