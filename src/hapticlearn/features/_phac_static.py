@@ -37,12 +37,10 @@ def run_batches(func: Callable, args: Sequence[tuple], *, n_jobs: int | None = N
     return list(progress(tasks, desc=f"{desc} ({effective_n_jobs(n_jobs)} workers)", total=len(args)))
 
 
-def _static_batch(fx: PHACStaticFeatures, trials: Sequence[Trial]) -> tuple[np.ndarray, list[tuple[type, str]]]:
-    """Rows of one batch, and the warnings it raised (a worker's warnings would otherwise be lost)."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        rows = fx._rows(trials)
-    return rows, [(w.category, str(w.message)) for w in caught]
+def _static_batch(fx: PHACStaticFeatures, trials: Sequence[Trial]) -> tuple[np.ndarray, list[str]]:
+    """Rows of one batch and the EPs it found without a tool-frame height (warned once by the caller: a worker's
+    warnings would be lost, and ``warnings.catch_warnings`` is not thread-safe)."""
+    return fx._rows(trials)
 
 #: The 47 stored Penn column names, in stored order (``phac2-penn-bolt-features/_derived/feature_columns.csv``).
 PENN_STATIC_NAMES: tuple[str, ...] = (
@@ -325,7 +323,6 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         self.feature_names_out_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in names], dtype=object)
         self.penn_names_ = np.asarray([f"{ep}__{n}" for ep in self.eps_ for n in penn], dtype=object)
         self.n_features_in_ = self._n_channels(X[0])
-        self._warned_height = False
         logger.info(
             "PHACStaticFeatures: EPs %s, fingers %s, gripper %s: %d columns per EP",
             ", ".join(self.eps_), ", ".join(self.fingers_), self.gripper_ or "none (no gripper columns)",
@@ -424,18 +421,12 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
                 if hc is not None:
                     height = s.data[s.ch_names.index(hc)]
                     break
-        if height is None and not self._warned_height:
-            warnings.warn(
-                f"no tool-frame height (z) in EP {ep!r}: the travel column is NaN", RuntimeWarning, stacklevel=4
-            )
-            self._warned_height = True
         return sig.data[sig.ch_names.index(ap)], height
 
     def transform(self, X) -> np.ndarray:
         """Features of every trial, ``(n_trials, n_eps * n_columns)``.
 
-        Trials go in fixed batches of :data:`TRIALS_PER_TASK` (to ``n_jobs`` workers when several);
-        warnings raised in a worker are raised again here, once each.
+        Trials go in fixed batches of :data:`TRIALS_PER_TASK` (to ``n_jobs`` workers when several).
         """
         check_is_fitted(self, "feature_names_out_")
         if not isinstance(X, TrialSet):
@@ -447,12 +438,12 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
             desc="PHAC static features",
         )
         out = np.concatenate([rows for rows, _ in parts]) if parts else np.empty((0, self.feature_names_out_.size))
-        seen = set()
-        for _, caught in parts:
-            for category, message in caught:
-                if message not in seen:
-                    seen.add(message)
-                    warnings.warn(message, category, stacklevel=2)
+        no_height = [ep for ep in self.eps_ if any(ep in eps for _, eps in parts)]
+        if no_height:
+            warnings.warn(
+                f"no tool-frame height (z) in EP {no_height[0]!r}: the travel column is NaN", RuntimeWarning,
+                stacklevel=2,
+            )
         self._warn_unidentified_time_constants(out)
         return out
 
@@ -469,8 +460,9 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
             aperture, height = self._gripper_arrays(trial, ep)
         return dict(fingers=fingers, sfreq=sfreq, aperture=aperture, height=height, baselines=baselines)
 
-    def _rows(self, trials: Sequence[Trial]) -> np.ndarray:
-        """Feature rows of ``trials``; in modern mode every TDC time constant of the batch is fitted at once."""
+    def _rows(self, trials: Sequence[Trial]) -> tuple[np.ndarray, list[str]]:
+        """Feature rows of ``trials`` (in modern mode every TDC time constant of the batch fitted at once), and
+        the EPs where a trial has no tool-frame height."""
         inputs = [[self._ep_inputs(trial, ep) for ep in self.eps_] for trial in trials]
         taus = None
         if self.mode == "modern":
@@ -498,7 +490,9 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
                     values = np.delete(values, np.arange(10 * n_f, 10 * n_f + 3))
                 row.append(values)
             out[i] = np.concatenate(row)
-        return out
+        no_height = sorted({ep for per_trial in inputs for ep, kw in zip(self.eps_, per_trial)
+                            if self.gripper_ is not None and kw["height"] is None})
+        return out, no_height
 
     def _warn_unidentified_time_constants(self, out: np.ndarray) -> None:
         """Modern mode's TDC time constant is NaN where the fit ran onto a bound (a flat or linear TDC): say so."""
