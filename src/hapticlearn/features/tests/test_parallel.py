@@ -78,7 +78,7 @@ def test_modern_features_use_the_vectorised_fit(demo):
         assert np.isnan(tau) == np.isnan(scalar) and (np.isnan(tau) or tau == pytest.approx(scalar, rel=1e-6))
 
 
-@pytest.mark.parametrize("mode", ["modern", "penn"])
+@pytest.mark.parametrize("mode", ["modern", pytest.param("penn", marks=pytest.mark.slow)])
 def test_static_features_are_bitwise_the_same_for_any_n_jobs(demo, mode, monkeypatch):
     monkeypatch.setattr(ps, "TRIALS_PER_TASK", 1)  # a batch per trial
     trials = demo if mode == "modern" else demo[:2]  # penn: ~0.2-0.7 s of Nelder-Mead per trial
