@@ -19,7 +19,7 @@ from ._spec import (
     list_benchmark_tasks,
     register_benchmark_task,
 )
-from ._threshold import ObjectThresholdClassifier
+from ._threshold import ObjectSelectThresholdClassifier, ObjectThresholdClassifier
 
 __all__ = [
     "FAMILIES",
@@ -28,6 +28,7 @@ __all__ = [
     "BenchmarkResults",
     "BenchmarkSetup",
     "BenchmarkTask",
+    "ObjectSelectThresholdClassifier",
     "ObjectThresholdClassifier",
     "RepeatedObjectGroupKFold",
     "get_benchmark_task",

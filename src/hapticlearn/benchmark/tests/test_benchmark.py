@@ -177,3 +177,84 @@ def test_touch_sequence_product_multiplies_posteriors_and_skips_padding():
     expected = base[0] * base[1] / (base[0] * base[1]).sum()
     np.testing.assert_allclose(model.predict_proba(seq), np.vstack([expected, base[2]]), rtol=1e-6)
     np.testing.assert_allclose(model.predict_proba(X[:3]), base)
+
+
+def test_select_threshold_picks_the_informative_candidate_on_inner_object_folds():
+    from sklearn.compose import ColumnTransformer
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.pipeline import make_pipeline
+
+    from hapticlearn.benchmark import ObjectSelectThresholdClassifier
+
+    rng = np.random.default_rng(0)
+    groups = np.repeat(np.arange(30), 4)
+    y = np.repeat((np.arange(30) % 3 == 0).astype(int), 4)  # 10 positive objects of 30
+    X = rng.normal(size=(120, 2))
+    X[:, 1] += 2.0 * y  # column 1 tells the classes apart, column 0 is noise
+
+    def column(i):
+        return make_pipeline(ColumnTransformer([("c", "passthrough", [i])]), LogisticRegression())
+
+    model = ObjectSelectThresholdClassifier([("noise", column(0)), ("signal", column(1))], random_state=0)
+    model.fit(X, y, groups=groups)
+    assert model.selected_ == "signal"
+    assert model.inner_f1_["signal"] > model.inner_f1_["noise"]
+    assert set(model.predict(X)) <= {0, 1} and model.predict_proba(X).shape == (120, 2)
+    again = ObjectSelectThresholdClassifier([("noise", column(0)), ("signal", column(1))], random_state=0)
+    assert again.fit(X, y, groups=groups).threshold_ == model.threshold_  # same seed, same numbers
+    with pytest.raises(ValueError, match="at least one"):
+        ObjectSelectThresholdClassifier([]).fit(X, y, groups=groups)
+
+
+def test_deep_late_fusion_cases_pairs_training_rows_and_averages_over_touches():
+    from sklearn.linear_model import LogisticRegression
+
+    from hapticlearn import MultimodalArrays
+    from hapticlearn.benchmark._visuotactile import DeepLateFusionCases
+
+    class Concat(LogisticRegression):  # a stand-in for the network: NaN (missing modality) read as 0
+        def _cat(self, X):
+            return np.nan_to_num(np.hstack([X["vision"], X["touch"]]))
+
+        def fit(self, X, y):
+            self.n_rows_ = len(y)
+            return super().fit(self._cat(X), y)
+
+        def predict_proba(self, X):
+            return super().predict_proba(self._cat(X))
+
+    rng = np.random.default_rng(0)
+    y = np.repeat([0, 1], 6)
+    vision = np.empty(12, dtype=object)
+    touch = np.full((12, 3, 2), np.nan)
+    for i in range(12):  # even rows: a photo; odd rows: two touches
+        if i % 2 == 0:
+            vision[i] = rng.normal(size=2) + 2 * y[i]
+        else:
+            touch[i, :2] = rng.normal(size=(2, 2)) + 2 * y[i]
+    model = DeepLateFusionCases(Concat(), n_pairs=1, random_state=0).fit(MultimodalArrays({"vision": vision,
+                                                                                          "touch": touch}), y)
+    # 6 photos + 12 touches alone, and per class max(3 photos, 6 touches) = 6 pairs
+    assert model.estimator_.n_rows_ == 6 + 12 + 2 * 6
+    test_touch = np.full((2, 3, 2), np.nan)
+    test_touch[0, :2] = [[2, 2], [2.5, 2]]
+    test_touch[1, 0] = [-1, -1]
+    test = MultimodalArrays({"vision": np.array([np.array([2.0, 2.0]), np.array([-1.0, -1.0])], dtype=object),
+                             "touch": test_touch})
+    P = model.predict_proba(test)
+    np.testing.assert_allclose(P.sum(axis=1), 1.0)
+    assert list(model.predict(test)) == [1, 0]
+    pair = lambda j: MultimodalArrays({"vision": np.array([[2.0, 2.0]]), "touch": test_touch[:1, j]})  # noqa: E731
+    logs = np.log([model.estimator_.predict_proba(pair(j))[0] for j in range(2)]).mean(axis=0)
+    np.testing.assert_allclose(P[0], np.exp(logs) / np.exp(logs).sum(), rtol=1e-4)  # float32 inputs
+
+
+def test_every_raw_tactile_task_has_both_neural_models_and_vt60_its_fusion_rows():
+    for name in ("pr2-hold/object", "pr2-hold/adjectives", "slide20/material", "slide20/roughness",
+                 "slide20/thickness"):
+        pipes = get_benchmark_task(name).pipelines
+        assert {"tactile_cnn", "haptic_image_cnn"} <= {n for n, p in pipes.items() if p.family == "neural"}
+        assert pipes["haptic_image_cnn"].input == "haptic_image"
+    for name in ("vt60/category", "vt60/instance"):
+        fusion = {n.split("/")[0] for n, p in get_benchmark_task(name).pipelines.items() if p.family == "fusion"}
+        assert {"product_effnet_pixels", "average_effnet_pixels", "deep_late_effnet_pixels"} <= fusion
