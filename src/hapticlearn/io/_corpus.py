@@ -27,7 +27,7 @@ from .._trialset import TrialSet, _merge_tables
 from .._version import __version__
 from ..utils._logging import logger, progress
 from ._hdf5_atomic import clean_stale_temps, new_temp, publish
-from ._hdf5_common import SUFFIXES, FormatError
+from ._hdf5_common import SUFFIXES, FormatError, close_handle
 
 __all__ = [
     "CORPUS_FORMAT",
@@ -289,9 +289,7 @@ class _ShardStream:
             entry = self.entries[k] if self.entries is not None else None
             if self.verify and entry is not None and entry.get("sha256") is not None:
                 if _sha256(path) != entry["sha256"]:
-                    raise FormatError(
-                        f"{path}: SHA-256 differs from the one in {MANIFEST_NAME} (damaged or replaced)"
-                    )
+                    raise FormatError(f"{path}: SHA-256 differs from the one in {MANIFEST_NAME} (damaged or replaced)")
             ts = read_trialset(path, preload=self.preload)
             if entry is not None and len(ts) != entry["n_trials"]:
                 raise FormatError(f"{path}: {len(ts)} trials, but {MANIFEST_NAME} records {entry['n_trials']}")
@@ -540,9 +538,10 @@ def transform_by_shard(
     outputs = []
     if not isinstance(corpus, TrialSet):  # a folder or files: one shard open at a time, checked as it comes
         stream = _ShardStream(corpus, preload=False, verify=False)
-        for _, shard in progress(stream, desc="features by shard", total=len(stream.paths), verbose=verbose):
+        for path, shard in progress(stream, desc="features by shard", total=len(stream.paths), verbose=verbose):
             step = len(shard) if batch is None else int(batch)
             outputs.extend(transformer.transform(shard[a : a + step]) for a in range(0, len(shard), step))
+            close_handle(str(path.resolve()))  # HDF5 keeps caches per open file: release them with the shard
     else:
         if not len(corpus):
             raise ValueError("transform_by_shard on an empty corpus")
@@ -551,8 +550,11 @@ def transform_by_shard(
         else:
             step = 256 if batch is None else int(batch)
             bounds = [(a, min(a + step, len(corpus))) for a in range(0, len(corpus), step)]
-        for start, stop in progress(bounds, desc="features by shard", verbose=verbose):
+        paths = corpus.shard_paths if bounds is getattr(corpus, "shard_bounds", None) else [None] * len(bounds)
+        for (start, stop), path in zip(progress(bounds, desc="features by shard", verbose=verbose), paths):
             outputs.append(transformer.transform(corpus[start:stop]))
+            if path is not None:  # reopened on demand if the corpus is read again
+                close_handle(str(path.resolve()))
     if isinstance(outputs[0], pd.DataFrame):
         return pd.concat(outputs, ignore_index=True)
     return np.concatenate([np.asarray(o) for o in outputs], axis=0)
