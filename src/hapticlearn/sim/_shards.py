@@ -11,6 +11,7 @@ shard order (within a shard, in :func:`simulate`'s order).
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -39,6 +40,7 @@ from ._simulate import (
     _session,
     _trial_id,
     check_corpus_size,
+    simulate,
 )
 from ._vision import ObjectAppearance, TactileDome
 
@@ -133,7 +135,7 @@ def iter_simulated_shards(
     n_objects: int | None = None,
     n_trials: int | None = None,
     size: str = "default",
-    difficulty: str = "medium",
+    difficulty: str | None = None,
     random_state: int | None = 0,
 ) -> Iterator[TrialSet]:
     """The shards of a simulated corpus, generated one at a time (arguments as :func:`simulate_corpus`).
@@ -144,6 +146,8 @@ def iter_simulated_shards(
         raise ValueError(f"preset must be one of {list(PRESETS)}, got {preset!r}")
     if size not in SIZES[preset]:
         raise ValueError(f"size must be one of {list(SIZES[preset])}, got {size!r}")
+    if difficulty is None:  # simulate's own default, whatever it is
+        difficulty = inspect.signature(simulate).parameters["difficulty"].default
     knobs = check_difficulty(difficulty)
     seed = resolve_seed(random_state)
     default_objects, default_trials = SIZES[preset][size]
@@ -212,7 +216,7 @@ def simulate_corpus(
     n_objects: int | None = None,
     n_trials: int | None = None,
     size: str = "default",
-    difficulty: str = "medium",
+    difficulty: str | None = None,
     random_state: int | None = 0,
     overwrite: bool = False,
     compression: str | None = "default",
@@ -220,9 +224,9 @@ def simulate_corpus(
 ) -> Path:
     """Simulate a corpus into ``folder``: ``n_shards`` HDF5 shards and ``corpus.json``, one shard in memory at a time.
 
-    Parameters are those of :func:`~hapticlearn.sim.simulate`, plus ``folder``, ``n_shards``
-    (shards hold disjoint, contiguous groups of whole objects, at most ``n_objects`` shards),
-    ``overwrite`` and ``compression`` (as :func:`~hapticlearn.io.write_corpus`). The corpus holds the
+    Parameters are those of :func:`~hapticlearn.sim.simulate` (``difficulty=None``: its default),
+    plus ``folder``, ``n_shards`` (shards hold disjoint, contiguous groups of whole objects, at most
+    ``n_objects`` shards), ``overwrite`` and ``compression`` (as :func:`~hapticlearn.io.write_corpus`). The corpus holds the
     same trials, labels and photos as ``simulate(...)`` with the same arguments, whatever ``n_shards``;
     only the trial order (shard by shard) and the provenance entry ``n_shards`` differ.
 
