@@ -226,9 +226,9 @@ def simulate_corpus(
 
     Parameters are those of :func:`~hapticlearn.sim.simulate` (``difficulty=None``: its default),
     plus ``folder``, ``n_shards`` (shards hold disjoint, contiguous groups of whole objects, at most
-    ``n_objects`` shards), ``overwrite`` and ``compression`` (as :func:`~hapticlearn.io.write_corpus`). The corpus holds the
-    same trials, labels and photos as ``simulate(...)`` with the same arguments, whatever ``n_shards``;
-    only the trial order (shard by shard) and the provenance entry ``n_shards`` differ.
+    ``n_objects`` shards), ``overwrite`` and ``compression`` (as :func:`~hapticlearn.io.write_corpus`).
+    The corpus holds the same trials, labels and photos as ``simulate(...)`` with the same arguments,
+    whatever ``n_shards``; only the trial order (shard by shard) and the provenance entry ``n_shards`` differ.
 
     Returns
     -------
