@@ -164,14 +164,24 @@ def make_storage(
     if url.startswith("sqlite:///") and not Path(url[len("sqlite:///"):]).parent.is_dir():
         raise ValueError(f"storage {shown}: folder {Path(url[len('sqlite:///'):]).parent} does not exist")
     try:
-        with _quiet_experimental():
-            return optuna.storages.RDBStorage(
-                url,
-                engine_kwargs=engine_kwargs,
-                heartbeat_interval=heartbeat_interval,
-                grace_period=grace_period,
-                heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(max_retry=max_retry),
-            )
+        for attempt in range(5):
+            try:
+                with _quiet_experimental():
+                    return optuna.storages.RDBStorage(
+                        url,
+                        engine_kwargs=engine_kwargs,
+                        heartbeat_interval=heartbeat_interval,
+                        grace_period=grace_period,
+                        heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(
+                            max_retry=max_retry
+                        ),
+                    )
+            except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError):
+                # workers (or machines) that open a fresh database at once race to create Optuna's tables;
+                # the loser finds them made a moment later
+                if attempt == 4:
+                    raise
+                time.sleep(0.2 * (attempt + 1))
     except ImportError as err:
         cause = err.__cause__ or err
         raise ValueError(

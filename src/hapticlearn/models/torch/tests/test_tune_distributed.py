@@ -21,6 +21,7 @@ from hapticlearn.models.torch._tune import (  # noqa: E402
     _claim,
     _SurplusTrial,
     make_storage,
+    storage_url,
     tune,
     worker_seeds,
 )
@@ -175,11 +176,12 @@ def test_killed_worker_trial_is_failed_and_retried(postgres_db):
 
     thread = threading.Thread(target=run)
     thread.start()
-    watcher = optuna.load_study(study_name="kill", storage=postgres_db) if _wait_for_study(postgres_db) else None
+    url = storage_url(postgres_db)  # the bare postgresql:// URL with the installed driver, as tune uses it
+    watcher = optuna.load_study(study_name="kill", storage=url) if _wait_for_study(url) else None
     deadline = time.monotonic() + 120
     while watcher is not None and not killed and time.monotonic() < deadline:
         for t in watcher.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-            if "worker" in t.user_attrs and t.number >= 1:  # after the workers are warm
+            if "worker" in t.user_attrs and len(t.params) == len(SPACE):  # fitting: its parameters are drawn
                 killed = {"number": t.number, "pid": int(t.user_attrs["worker"].split(":")[1])}
                 os.kill(killed["pid"], signal.SIGKILL)
                 break
@@ -197,12 +199,14 @@ def test_killed_worker_trial_is_failed_and_retried(postgres_db):
 
 
 def _wait_for_study(url, timeout=120.0) -> bool:
+    import sqlalchemy.exc
+
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         try:
             if optuna.study.get_all_study_names(url):
                 return True
-        except Exception:  # tables not created yet
+        except sqlalchemy.exc.SQLAlchemyError:  # tables not created yet
             pass
         time.sleep(0.1)
     return False
