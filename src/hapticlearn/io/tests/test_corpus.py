@@ -316,3 +316,20 @@ def test_simulated_shards_are_generated_one_at_a_time():
         iter_simulated_shards("nico", 9, n_objects=8, n_trials=2)
     with pytest.raises(ValueError, match="preset must be one of"):
         iter_simulated_shards("nope", 2)
+
+
+# -- docs/corpora.md runs as written ---------------------------------------------------------------------
+DOC = Path(__file__).resolve().parents[4] / "docs" / "corpora.md"
+
+
+@pytest.mark.skipif(not DOC.is_file(), reason=f"{DOC} not found (tests run from a source checkout)")
+def test_corpora_doc_runs_as_written(tmp_path, monkeypatch, capsys):
+    import re
+
+    text = DOC.read_text(encoding="utf-8")
+    example = text[text.index("## A worked example") :]
+    code, printed = re.findall(r"```python\n(.*?)```.*?It prints:\n\n```text\n(.*?)```", example, re.S)[0]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(tempfile, "mkdtemp", lambda *a, **k: str(tmp_path / "home"))
+    exec(compile(code, str(DOC), "exec"), {})
+    assert capsys.readouterr().out == printed
