@@ -13,7 +13,10 @@ Wall time and CPU time (this process and its worker processes, by psutil) are pr
 shared machine inflates wall time, and this one gives about one core of throughput, so 2 workers are not expected
 to be faster here. ``benchmarks/gpu_scaling.py`` measures 1–16 workers on a 16-core machine.
 
-``python benchmarks/bench_parallel.py [--trials 16] [--folds 20] [--workers 1 2] [--no-dask]``
+``--modern DATA_HOME`` adds the single-process figure of the vectorised TDC fit (modern static features of the real
+biotac-slide-20mat corpus, paired against the scalar fit, beside the loading time).
+
+``python benchmarks/bench_parallel.py [--trials 32] [--folds 20] [--workers 1 2] [--no-dask] [--modern DATA_HOME]``
 """
 
 from __future__ import annotations
@@ -119,6 +122,45 @@ def measure(
     return rows
 
 
+def modern_speed(data_home: str, repeats: int = 3) -> None:
+    """Modern static features of the real biotac-slide-20mat corpus: vectorised TDC fit vs the scalar one, paired.
+
+    The scalar run puts :func:`modern_tdc_time_constant` (Brent per finger-EP) back in place of the batch fit;
+    the two alternate ``repeats`` times in one process and the best of each is printed beside the loading time.
+    """
+    from hapticlearn.datasets import load_biotac_slide
+    from hapticlearn.features import PHACStaticFeatures
+    from hapticlearn.features import _phac_math as pm
+
+    trials, load_wall, load_cpu = timed(lambda: load_biotac_slide(data_home=data_home, verbose=False))
+    fx = PHACStaticFeatures(eps=["slide"], fingers=("biotac0",), gripper=None).fit(trials)
+    vectorised = pm.modern_tdc_time_constants
+
+    def scalar(ys, sfreq):
+        rates = np.broadcast_to(np.asarray(sfreq, dtype=float), (len(ys),))
+        return np.array([pm.modern_tdc_time_constant(y, fs) for y, fs in zip(ys, rates)])
+
+    best = {"vectorised": (np.inf, np.inf), "scalar": (np.inf, np.inf)}
+    out = {}
+    for _ in range(repeats):
+        for name, fit in (("scalar", scalar), ("vectorised", vectorised)):
+            pm.modern_tdc_time_constants = fit
+            try:
+                out[name], wall, cpu = timed(lambda: fx.transform(trials))
+            finally:
+                pm.modern_tdc_time_constants = vectorised
+            best[name] = min(best[name], (wall, cpu))
+    tau = fx.get_feature_names_out() == "slide__biotac0__TDC__time_constant"
+    same = np.array_equal(out["scalar"][:, ~tau], out["vectorised"][:, ~tau], equal_nan=True)
+    rel = np.nanmax(np.abs(out["scalar"][:, tau] - out["vectorised"][:, tau]) / np.abs(out["scalar"][:, tau]))
+    print(f"\nmodern static features, {len(trials)} real biotac-slide-20mat trials (best of {repeats}, paired)")
+    print(f"  loading (load_biotac_slide)   wall {load_wall:7.2f} s   cpu {load_cpu:7.2f} s")
+    for name, (wall, cpu) in best.items():
+        print(f"  features, {name:<10} TDC   wall {wall:7.2f} s   cpu {cpu:7.2f} s   "
+              f"cpu / loading cpu {cpu / load_cpu:5.2f}")
+    print(f"  other columns identical: {same}; TDC time constants max relative difference {rel:.1e}")
+
+
 def print_table(rows: list[dict]) -> None:
     print(f"{'workload':<28}{'backend':<20}{'workers':>8}{'wall s':>9}{'cpu s':>9}{'speed-up':>10}  equal")
     for r in rows:
@@ -128,10 +170,11 @@ def print_table(rows: list[dict]) -> None:
 
 def main(argv=None) -> list[dict]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=16, help="penn-mode trials")
+    parser.add_argument("--trials", type=int, default=32, help="penn-mode trials (8 per task)")
     parser.add_argument("--folds", type=int, default=20)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--no-dask", action="store_true")
+    parser.add_argument("--modern", metavar="DATA_HOME", help="also time modern features on biotac-slide-20mat")
     args = parser.parse_args(argv)
     if args.workers[0] != 1:
         args.workers = [1, *args.workers]
@@ -163,6 +206,8 @@ def main(argv=None) -> list[dict]:
             client.close()
             cluster.close()
     print_table(rows)
+    if args.modern:
+        modern_speed(args.modern)
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} at the end")
     return rows
 

@@ -41,8 +41,9 @@ def _assert_same_fit(ys, sfreq):
     scalar = np.array([pm.modern_tdc_time_constant(y, sfreq) for y in ys])
     vector = pm.modern_tdc_time_constants(ys, sfreq)
     np.testing.assert_array_equal(np.isnan(vector), np.isnan(scalar))  # the same fits run onto a bound
-    # both stop at ~1e-9 in log tau; the last digits differ where the residual is flat near its minimum
-    np.testing.assert_allclose(vector, scalar, rtol=1e-6)
+    # Brent stops ~1e-8 from the minimum in log tau, Newton at it: they differ where the residual is flat
+    # (at most 6e-6 on the 1000 real biotac-slide trials, the residuals equal to 1e-15)
+    np.testing.assert_allclose(vector, scalar, rtol=1e-5)
     return vector
 
 
