@@ -323,12 +323,13 @@ def _projection_residuals(t: np.ndarray, log_taus: np.ndarray, yc: np.ndarray, y
 def modern_tdc_time_constants(ys: Sequence[np.ndarray], sfreq: float | Sequence[float]) -> np.ndarray:
     """:func:`modern_tdc_time_constant` of many series at once (one per finger-EP), vectorised across them.
 
-    Series of one length and rate share the first grid and step together through the second grid and
-    a safeguarded Newton search of the last bracket (Brent, per series, in the scalar version), so a
-    batch of trials costs a few dozen array operations instead of ~20 Python-level optimiser steps per series. Newton converges
-    to the minimum to machine precision, Brent stops within ~1e-8 of it in log τ: on the 1000 real
-    biotac-slide-20mat trials the two agree to 2e-8 (median) and 6e-6 (worst, τ = 734 s, where the
-    residual sums of squares at both values are equal to 1e-15), with the same NaNs.
+    Series of one length and rate share the first grid and step together through the second grid
+    and a safeguarded Newton search of the last bracket (Brent, per series, in the scalar version):
+    a batch of trials costs a few dozen array operations instead of ~20 Python-level optimiser
+    steps per series. Newton converges to the minimum to machine precision, Brent stops within
+    ~1e-8 of it in log τ. On the 1000 real biotac-slide-20mat trials the two agree to 2e-8
+    (median) and 6e-6 (worst: τ = 734 s, where both residual sums of squares agree to 1e-15),
+    with the same NaNs.
     """
     ys = [np.asarray(y, dtype=float) for y in ys]
     rates = np.broadcast_to(np.asarray(sfreq, dtype=float), (len(ys),))
