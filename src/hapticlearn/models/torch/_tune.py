@@ -375,13 +375,13 @@ def _run_worker(spec: _WorkerSpec, study=None) -> int:
 
 
 def _worker_main(spec: _WorkerSpec, conn) -> None:
-    """Entry point of a worker process: run, then send ``("ok", n_run)`` or ``("error", exception)``."""
+    """Entry point of a worker process: run, then send ``("ok", n_run, cpu_seconds)`` or ``("error", exception)``."""
     try:
         if spec.n_threads:
             import torch
 
             torch.set_num_threads(spec.n_threads)
-        message = ("ok", _run_worker(spec))
+        message = ("ok", _run_worker(spec), time.process_time())
     except BaseException as err:  # every failure goes back to the parent
         message = ("error", err)
     try:
@@ -435,7 +435,7 @@ def _run_processes(spec: _WorkerSpec, seeds: list[int | None]) -> None:
             errors.append((k, message[1]))
         else:
             n_ok += 1
-            logger.info("tune worker %d ran %d trial(s)", k, message[1])
+            logger.info("tune worker %d ran %d trial(s) in %.2f s of CPU", k, message[1], message[2])
     if not errors and not n_ok:
         raise RuntimeError(f"every tune worker died ({', '.join(died)}); rerun to resume the study")
     if errors:

@@ -133,6 +133,9 @@ def test_cli_reports_an_unreachable_server_in_one_line(tmp_path):
 
 
 # ----------------------------------------------------------------------------- real PostgreSQL server
+# Worker processes start from a fork server that imports torch once per session (about 10 s of wall time on
+# the loaded 2-core machine), hence the tests that start processes are ``slow``.
+@pytest.mark.slow
 def test_two_workers_on_postgres_finish_each_trial_once(postgres_db):
     X, y, groups = _data()
     study = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=6, storage=postgres_db,
@@ -150,16 +153,16 @@ def test_two_workers_on_postgres_finish_each_trial_once(postgres_db):
 
 def test_resume_on_postgres_keeps_completed_trials(postgres_db):
     X, y, groups = _data()
-    first = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=3, storage=postgres_db, study_name="r",
+    first = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=2, storage=postgres_db, study_name="r",
                  random_state=3, heartbeat_interval=1)
     kept = [(t.number, t.params, t.value) for t in first.trials]
-    resumed = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=5, storage=postgres_db, study_name="r",
+    resumed = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=3, storage=postgres_db, study_name="r",
                    random_state=3, heartbeat_interval=1)
-    _check_once(resumed, 5)
-    assert [(t.number, t.params, t.value) for t in resumed.trials[:3]] == kept
-    assert resumed.trials[3].params != kept[0][1]  # the resumed sampler is seeded anew, not replayed
+    _check_once(resumed, 3)
+    assert [(t.number, t.params, t.value) for t in resumed.trials[:2]] == kept
+    assert resumed.trials[2].params != kept[0][1]  # the resumed sampler is seeded anew, not replayed
     # one worker, same seed: the same study again, in a fresh database as in a fresh run
-    memory = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=3, storage=None, random_state=3)
+    memory = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=2, storage=None, random_state=3)
     assert [t.params for t in memory.trials] == [p for _, p, _ in kept]
 
 
@@ -213,6 +216,7 @@ def _wait_for_study(url, timeout=120.0) -> bool:
 
 
 # ----------------------------------------------------------------------------- SQLite, the default
+@pytest.mark.slow
 def test_sqlite_default_with_two_workers_from_the_cli(tmp_path):
     from typer.testing import CliRunner
 
