@@ -14,7 +14,7 @@ import pytest
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.pipeline import make_pipeline
 
-from hapticlearn.evaluation import Evaluation, load_config, run_evaluation
+from hapticlearn.evaluation import Evaluation
 from hapticlearn.features import ChannelStatistics
 
 
@@ -62,16 +62,23 @@ def test_parallel_rerun_resumes_the_finished_folds(serial, tmp_path):
     assert (tmp_path / "folds" / "rf" / "_all" / "fold_1.json").exists()
 
 
-def test_run_evaluation_passes_n_jobs(tmp_path):
+def test_evaluate_command_passes_n_jobs(tmp_path):
+    from typer.testing import CliRunner
+
+    from hapticlearn.cli import app
+
     config = tmp_path / "eval.yaml"
     config.write_text(
         "task: demo/material\nplots: false\nn_boot: 0\npipelines:\n  rf:\n"
         "    - step: hapticlearn.features.ChannelStatistics\n"
         "    - {step: sklearn.ensemble.RandomForestClassifier, params: {n_estimators: 5}}\n"
     )
-    one = run_evaluation(load_config(config), tmp_path / "one")
+    runner = CliRunner()
+    one = runner.invoke(app, ["evaluate", str(config), "--out", str(tmp_path / "one")])
     with joblib.parallel_config(backend="threading"):
-        two = run_evaluation(load_config(config), tmp_path / "two", n_jobs=2)
-    pd.testing.assert_frame_equal(two.frame, one.frame)
-    for name in ("results.csv", "summary.csv"):
+        two = runner.invoke(app, ["evaluate", str(config), "--out", str(tmp_path / "two"), "--n-jobs", "2"])
+    assert one.exit_code == 0 and two.exit_code == 0, two.output
+    for name in ("results.csv", "summary.csv", "folds.json"):
         assert (tmp_path / "two" / name).read_text() == (tmp_path / "one" / name).read_text()
+    bad = runner.invoke(app, ["evaluate", str(config), "--out", str(tmp_path / "bad"), "--n-jobs", "two"])
+    assert bad.exit_code != 0 and "--n-jobs" in bad.output
