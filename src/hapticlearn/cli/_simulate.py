@@ -34,6 +34,7 @@ class Difficulty(str, Enum):
     easy = "easy"
     medium = "medium"
     hard = "hard"
+    calibrated = "calibrated"
 
 
 def register(app: typer.Typer) -> None:
@@ -51,7 +52,18 @@ def register(app: typer.Typer) -> None:
         size: Annotated[Size, typer.Option(help="Size preset (objects x trials per object).")] = Size.default,
         difficulty: Annotated[
             Difficulty, typer.Option(help="How far apart the objects are and how noisy the sensors.")
-        ] = Difficulty.medium,
+        ] = Difficulty.calibrated,
+        calibrate: Annotated[
+            bool,
+            typer.Option(
+                "--calibrate",
+                help="Instead of writing a corpus, write the calibration report (simulated vs real statistics: "
+                "CSV, Markdown, PNG) into the --out folder.",
+            ),
+        ] = False,
+        data_home: Annotated[
+            Path | None, typer.Option("--data-home", help="Where the real corpora are (for --calibrate).")
+        ] = None,
         overwrite: Overwrite = False,
         compression: CompressionOpt = Compression.default,
         progress: Annotated[
@@ -64,7 +76,10 @@ def register(app: typer.Typer) -> None:
         from ._errors import check_output_path
 
         if out is None:
-            fail("--out FILE is required (a .h5 file)")
+            fail("--out FILE is required (a .h5 file; a folder with --calibrate)")
+        if calibrate:
+            _calibrate(out, size.value, difficulty.value, seed, data_home, overwrite)
+            return
         if out.suffix.lower() not in (".h5", ".hdf5"):
             fail(f"{out}: a hapticlearn file must end in .h5 or .hdf5")
         check_output_path(out, overwrite=overwrite)  # a folder, a missing or unwritable folder: before any work
@@ -91,3 +106,23 @@ def register(app: typer.Typer) -> None:
             f"EPs {', '.join(info['eps']) or '-'}; "
             f"{info['n_trial_images']} trial images, {info['n_object_images']} object images → {out}"
         )
+
+
+def _calibrate(out: Path, size: str, difficulty: str, seed: int, data_home: Path | None, overwrite: bool) -> None:
+    """``--calibrate``: the calibration report of :func:`hapticlearn.sim.calibrate` into the folder ``out``."""
+    from ..sim import calibrate
+
+    if out.exists() and not out.is_dir():
+        fail(f"{out}: --calibrate writes a folder, and this is a file")
+    try:
+        report = calibrate(
+            out, size=size, difficulty=difficulty, random_state=seed, data_home=data_home, overwrite=overwrite
+        )
+    except (ValueError, FileExistsError) as err:
+        fail(str(err))
+    for name, why in report.skipped.items():
+        console.print(f"skipped {name}: {why}")
+    console.print(
+        f"calibration report: {len(report.table)} rows, {len(report.figures)} figures → {out} "
+        f"(CPU {report.cpu_s:.0f} s, wall {report.wall_s:.0f} s)"
+    )

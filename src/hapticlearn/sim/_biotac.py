@@ -163,6 +163,7 @@ class PR2Explorer:
 
     def _close_until(self, speed: float, threshold: float, ctx: dict, need_both: bool) -> tuple[np.ndarray, int]:
         """Close at ``speed`` until the PDC condition holds; returns travel and the stop index."""
+        threshold = threshold * ctx["threshold_factor"]  # the controller's force target varies between trials
         reach = float(ctx["gaps"].max()) + self.law.penetration(3.0 * threshold / ctx["gain"].min()) + 2.0
         s = np.concatenate([np.zeros(PRE), _ramp(0.0, reach, speed)])
         reading = self._pdc_reading(s, ctx)
@@ -246,7 +247,8 @@ class PR2Explorer:
         # heat flow into the object (two semi-infinite bodies in contact) and the finger's heater
         area = np.minimum(np.pi * FINGER_RADIUS * (d_skin + 0.5 * np.minimum(d_obj, 5.0)), 150.0) * 1e-6
         age = contact_age(in_contact, DT)
-        e_eff = E_FINGER * obj["effusivity"] / (E_FINGER + obj["effusivity"])
+        e_obj = obj["effusivity"] * ctx["e_factor"]  # thermal contact of the patch touched this trial
+        e_eff = E_FINGER * e_obj / (E_FINGER + e_obj)
         flux = np.where(in_contact, area * e_eff * ctx["t_diff"] / np.sqrt(np.pi * (age + 0.05)), 0.0)
         a = np.exp(-DT / TAU_HEATER)
         temp_prev = ctx["temp"]
@@ -311,16 +313,17 @@ class PR2Explorer:
         """All five EPs of one trial: ``{ep: {modality: Signal}}`` and trial metadata."""
         knobs = self.knobs
         placement = knobs["placement"]
+        het = knobs.get("heterogeneity", 1.0)
         offset = rng.normal(0, 0.8 * placement)
         ctx = {
             "rng": rng,
             "bank": bank,
             "units": units,
             "gaps": np.clip(np.array([4.0 + offset, 4.0 - offset]), 0.5, None),
-            "k_factor": float(np.exp(rng.normal(0, 0.05 * placement))),
+            "k_factor": float(np.exp(rng.normal(0, 0.05 * placement * knobs.get("stiffness_jitter", 1.0)))),
             "mu_factor": float(np.exp(rng.normal(0, 0.05 * placement))),
-            "rough_factor": float(np.exp(rng.normal(0, 0.3 * placement))),
-            "grain_factor": float(np.exp(rng.normal(0, 0.15 * placement))),
+            "rough_factor": float(np.exp(rng.normal(0, 0.3 * placement * het))),
+            "grain_factor": float(np.exp(rng.normal(0, 0.15 * placement * het))),
             "gain_rel": np.exp(rng.normal(0, 0.01, 2)),
             "centre": rng.normal(0, 1, (2, 2)) * np.array([2.0, 1.2]) * placement,
             "t_diff": T_DIFF + rng.normal(0, 0.3 * knobs["drift"]),
@@ -330,6 +333,16 @@ class PR2Explorer:
             "finger_offset": np.array([0.0, 37.0]),
             "z0": 0.80 + rng.normal(0, 0.003 * placement),
         }
+        # nuisance of issue 16, from a stream of its own (the old presets draw exactly what they drew before):
+        # force targets and PDC gains per trial, thermal contact of the patch, heat lost in earlier touches
+        nuisance = np.random.default_rng(np.random.SeedSequence(rng.bit_generator.seed_seq.entropy, spawn_key=(11,)))
+        force_jitter = knobs.get("force_jitter", 0.0)
+        ctx["threshold_factor"] = float(np.exp(nuisance.normal(0, force_jitter)))
+        ctx["gain_rel"] = ctx["gain_rel"] * np.exp(nuisance.normal(0, 0.5 * force_jitter, 2))
+        ctx["e_factor"] = float(10 ** nuisance.normal(0, 0.2 * max(het - 1.0, 0.0)))
+        history = knobs.get("thermal_history", 0.0)
+        if history > 0:
+            ctx["temp"] = -np.abs(nuisance.normal(0, history, 2))
         ctx["gain"] = np.array([u.pdc_gain for u in units]) * ctx["gain_rel"]
         signals = {}
         for ep in PR2_EPS:

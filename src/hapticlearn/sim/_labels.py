@@ -147,7 +147,7 @@ def _calibration() -> tuple[dict[str, tuple[float, float]], dict[str, float], di
     """Feature standardisation, mean thresholds and score scales from a fixed reference catalogue."""
     from ._objects import make_objects
 
-    reference = make_objects(2000, random_state=20240601)
+    reference = make_objects(2000, difficulty="medium", random_state=20240601)  # fixed: thresholds stay put
     feats = _features(reference)
     stats = {key: (float(v.mean()), float(v.std()) or 1.0) for key, v in feats.items()}
     scores = _raw_scores(reference, stats)

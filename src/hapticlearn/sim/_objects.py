@@ -25,8 +25,10 @@ column                    meaning (unit)
 ========================  ==============================================================
 
 Graded labels follow paper 001 (hardness 6 classes, thermal conductivity 6, roughness 4, texture
-3 from coarsest to finest); they are fixed bins of the physical parameters, so a label means the
-same thing in every corpus.
+3 from coarsest to finest): bins of the physical parameters with fixed edges. In the ``calibrated``
+difficulty (the default) each object's grade is read with an object-specific offset (``grade_overlap``),
+so grades overlap in their parameter as human-graded classes do; in ``easy``/``medium``/``hard`` a grade is
+exactly the bin of one parameter.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ __all__ = [
     "COLOURS",
     "SHAPES",
     "DIFFICULTIES",
+    "DEFAULT_DIFFICULTY",
     "make_objects",
     "grade_properties",
 ]
@@ -250,13 +253,44 @@ _FAMILY_PARAMS = {
     ),
 }
 
-#: Difficulty presets: how much objects of one family spread (and so overlap), how noisy the sensors,
-#: how variable the placement, how noisy the raters.
-DIFFICULTIES = {
-    "easy": {"spread": 0.6, "noise": 0.5, "placement": 0.5, "raters": 0.5, "drift": 0.5},
-    "medium": {"spread": 1.0, "noise": 1.0, "placement": 1.0, "raters": 1.0, "drift": 1.0},
-    "hard": {"spread": 1.5, "noise": 2.0, "placement": 1.7, "raters": 1.5, "drift": 2.0},
+#: Difficulty presets. ``spread``: how far objects of one family spread (and so overlap); ``noise``: sensor
+#: noise; ``placement``: where the object sits and where each fingertip touches it; ``raters``: the raters'
+#: disagreement; ``drift``: sensor drift and session offsets. The nuisance knobs of issue 16 (1 or 0 in the
+#: old presets, so ``easy``/``medium``/``hard`` generate what they always did): ``stiffness_jitter`` multiplies
+#: the per-trial spread of the stiffness felt (× e^N(0, 0.05 · placement · it)); ``force_jitter`` the sd of the
+#: per-trial log variation of the controller's force thresholds and of the PDC gain; ``heterogeneity``
+#: multiplies how much a touched patch differs from the object's nominal roughness and grain, and adds that
+#: per-trial thermal-contact variation (log10 sd 0.2 · (it − 1)); ``thermal_history``: sd (K) of the finger's
+#: temperature left from earlier touches at the start of a trial; ``grade_overlap``: sd (log10 units) of the
+#: object-specific offset between a graded property and the parameter it is binned from, so grades overlap.
+#: ``calibrated`` (the default) is set from the calibration report against the real corpora
+#: (``hapticlearn simulate --calibrate``, docs/simulation.md).
+_OLD = {
+    "stiffness_jitter": 1.0,
+    "force_jitter": 0.0,
+    "heterogeneity": 1.0,
+    "thermal_history": 0.0,
+    "grade_overlap": 0.0,
 }
+DIFFICULTIES = {
+    "easy": {"spread": 0.6, "noise": 0.5, "placement": 0.5, "raters": 0.5, "drift": 0.5, **_OLD},
+    "medium": {"spread": 1.0, "noise": 1.0, "placement": 1.0, "raters": 1.0, "drift": 1.0, **_OLD},
+    "hard": {"spread": 1.5, "noise": 2.0, "placement": 1.7, "raters": 1.5, "drift": 2.0, **_OLD},
+    "calibrated": {
+        "spread": 1.0,
+        "noise": 1.5,
+        "placement": 1.5,
+        "raters": 2.0,
+        "drift": 2.0,
+        "stiffness_jitter": 6.0,
+        "force_jitter": 0.15,
+        "heterogeneity": 2.0,
+        "thermal_history": 1.0,
+        "grade_overlap": 0.35,
+    },
+}
+#: The difficulty :func:`~hapticlearn.sim.simulate` and :func:`make_objects` use by default.
+DEFAULT_DIFFICULTY = "calibrated"
 
 # Fixed bin edges of the graded properties (paper 001): a grade means the same in every corpus.
 _HARDNESS_EDGES = (-1.0, -0.4, 0.3, 1.0, 2.0)  # log10 stiffness → 1 (softest) … 6 (hardest)
@@ -292,15 +326,30 @@ def _grade(values: np.ndarray, edges: tuple[float, ...]) -> np.ndarray:
     return np.searchsorted(np.asarray(edges), values, side="right") + 1
 
 
-def grade_properties(objects: pd.DataFrame) -> pd.DataFrame:
-    """Graded labels of paper 001 from the physical columns: hardness, thermal_conductivity, roughness, texture."""
-    out = pd.DataFrame(index=objects.index)
-    out["hardness"] = _grade(np.log10(objects["stiffness"].to_numpy()), _HARDNESS_EDGES)
-    out["thermal_conductivity"] = _grade(np.log10(objects["effusivity"].to_numpy()), _THERMAL_EDGES)
-    out["roughness"] = _grade(np.log10(objects["roughness_um"].to_numpy()), _ROUGHNESS_EDGES)
-    out["texture"] = (
-        len(_TEXTURE_EDGES) + 2 - _grade(np.log10(objects["texture_wavelength_mm"].to_numpy()), _TEXTURE_EDGES)
+def grade_properties(objects: pd.DataFrame, *, overlap: float = 0.0, random_state: int | None = 0) -> pd.DataFrame:
+    """Graded labels of paper 001 from the physical columns: hardness, thermal_conductivity, roughness, texture.
+
+    With ``overlap = 0`` a grade is a fixed bin of one parameter's log10. With ``overlap > 0`` each object's
+    grade is the bin of that log10 plus an object-specific offset N(0, overlap) (how a grader, or a property the
+    parameter does not capture, places the object), so neighbouring grades overlap in the parameter, as
+    human-graded classes do. The offsets come from their own random stream (``random_state``).
+    """
+    if overlap < 0:
+        raise ValueError(f"overlap must be >= 0, got {overlap}")
+    columns = (
+        ("hardness", "stiffness", _HARDNESS_EDGES),
+        ("thermal_conductivity", "effusivity", _THERMAL_EDGES),
+        ("roughness", "roughness_um", _ROUGHNESS_EDGES),
+        ("texture", "texture_wavelength_mm", _TEXTURE_EDGES),
     )
+    offsets = np.zeros((len(objects), len(columns)))
+    if overlap > 0:
+        seed = 0 if random_state is None else int(random_state)
+        offsets = np.random.default_rng([seed, 103]).normal(0, overlap, offsets.shape)
+    out = pd.DataFrame(index=objects.index)
+    for j, (grade, column, edges) in enumerate(columns):
+        out[grade] = _grade(np.log10(objects[column].to_numpy()) + offsets[:, j], edges)
+    out["texture"] = len(_TEXTURE_EDGES) + 2 - out["texture"]
     return out.astype(np.int64)
 
 
@@ -345,12 +394,14 @@ def _row(family: str, rng: np.random.Generator, spread: float) -> dict:
     return row
 
 
-def _finish(rows: list[dict], ids: list[str], rng: np.random.Generator) -> pd.DataFrame:
+def _finish(
+    rows: list[dict], ids: list[str], rng: np.random.Generator, overlap: float = 0.0, seed: int = 0
+) -> pd.DataFrame:
     table = pd.DataFrame(rows, index=pd.Index(ids, name="object_id"))
     rgb = np.array([COLOURS[c] for c in table["colour"]], dtype=float)
     rgb = np.clip(rgb + rng.normal(0, 8, rgb.shape), 0, 255).round().astype(np.int64)
     table["colour_r"], table["colour_g"], table["colour_b"] = rgb.T
-    table = table.join(grade_properties(table))
+    table = table.join(grade_properties(table, overlap=overlap, random_state=seed))
     first = [
         "name",
         "category",
@@ -541,7 +592,7 @@ def make_objects(
     *,
     kind: str = "phac",
     families: tuple[str, ...] | list[str] | None = None,
-    difficulty: str = "medium",
+    difficulty: str = DEFAULT_DIFFICULTY,
     random_state: int | None = 0,
 ) -> pd.DataFrame:
     """Generate a catalogue of ``n_objects`` PHAC-2-like objects with physical parameters and labels.
@@ -561,8 +612,9 @@ def make_objects(
         VT60's 10 classes × instances (``category`` = class, ``name`` = instance).
     families : sequence of str, optional
         Restrict to these families (default: all eight).
-    difficulty : {"easy", "medium", "hard"}
-        Scales how far objects of one family spread around its typical values.
+    difficulty : {"calibrated", "easy", "medium", "hard"}
+        Scales how far objects of one family spread around its typical values, and how much graded
+        labels overlap in their parameter (``grade_overlap``; 0 except in ``calibrated``).
     random_state : int, optional
         Seed; the same seed gives the same catalogue.
 
@@ -585,7 +637,7 @@ def make_objects(
     if kind != "phac":
         rng = np.random.default_rng([seed, 101, ("vhac", "nico", "vt").index(kind)])
         rows, ids = _catalogue(kind, n_objects, rng, knobs["spread"])
-        return _finish(rows, ids, rng)
+        return _finish(rows, ids, rng, knobs["grade_overlap"], seed)
     n_objects = 60 if n_objects is None else n_objects
     families = tuple(families) if families is not None else FAMILIES
     unknown = [f for f in families if f not in _FAMILY_PARAMS]
@@ -598,4 +650,4 @@ def make_objects(
             row = _row(family, rng, knobs["spread"])
             rows.append(row)
             ids.append(f"{row['name']}_{_FAMILY_CODE[family]}{k + 1:02d}")
-    return _finish(rows, ids, rng)
+    return _finish(rows, ids, rng, knobs["grade_overlap"], seed)

@@ -13,7 +13,7 @@ from ._biotac import BioTacUnit, PR2Explorer
 from ._labels import VHAC_MATERIALS, rate_adjectives
 from ._nico import NicoSqueeze
 from ._numatac import PDC_REST, KinovaGrasp
-from ._objects import check_difficulty, make_objects
+from ._objects import DEFAULT_DIFFICULTY, check_difficulty, make_objects
 from ._physics import NoiseBank, SurfaceProfile, resolve_seed, trial_rng
 from ._vision import ObjectAppearance, TactileDome
 
@@ -165,7 +165,7 @@ def simulate(
     n_objects: int | None = None,
     n_trials: int | None = None,
     size: str = "default",
-    difficulty: str = "medium",
+    difficulty: str = DEFAULT_DIFFICULTY,
     random_state: int | None = 0,
     verbose: bool | None = None,
 ) -> TrialSet:
@@ -188,9 +188,12 @@ def simulate(
     size : {"tiny", "default", "large"}
         ``tiny`` is for tests (about a second), ``default`` the paper's size (PHAC-2: 60 objects
         × 10 trials), ``large`` for benchmarks.
-    difficulty : {"easy", "medium", "hard"}
+    difficulty : {"calibrated", "easy", "medium", "hard"}
         Scales object spread within a family, sensor noise and drift, placement variation and
-        rater noise.
+        rater noise; ``calibrated`` (the default) adds the nuisance measured against the real corpora
+        (per-trial contact stiffness and force variation, surface heterogeneity, the finger's thermal
+        history, overlapping grades; :data:`~hapticlearn.sim.DIFFICULTIES` documents each knob). The
+        old default was ``medium``.
     random_state : int, optional
         Seed; the same seed gives byte-identical arrays.
     verbose : bool, optional
