@@ -240,9 +240,77 @@ class _SurplusTrial(Exception):
     """Raised by a trial that a race made one too many (``n_trials`` were already done or in flight)."""
 
 
-def _not_surplus(record) -> bool:
-    """Logging filter: drop Optuna's failure report (with traceback) of a surplus trial; it is expected."""
-    return "_SurplusTrial" not in record.getMessage()
+class _SurplusLogFilter(logging.Filter):
+    """Drop Optuna's two warnings (the error with its traceback, then the value) about a surplus trial."""
+
+    def __init__(self):
+        super().__init__()
+        self.numbers: set[int] = set()
+
+    def filter(self, record) -> bool:
+        message = record.getMessage()
+        match = re.match(r"Trial (\d+) failed", message)
+        if match is None:
+            return True
+        if "_SurplusTrial" in message:
+            self.numbers.add(int(match.group(1)))
+            return False
+        return int(match.group(1)) not in self.numbers
+
+
+_SURPLUS_LOG_FILTER = _SurplusLogFilter()
+
+
+class _ClaimLock:
+    """A lock over the study's "count the places, create a trial" step, shared by every worker of the study.
+
+    PostgreSQL: a session advisory lock keyed by the study name (released by the server if the worker dies);
+    SQLite: ``flock`` on ``FILE.lock`` beside the database (one machine). Other storages get no lock and rely on
+    :func:`_claim` alone. The worker takes it before counting and the trial's objective releases it at once,
+    after the storage created the trial.
+    """
+
+    def __init__(self, storage, study_name: str):
+        import hashlib
+
+        self._held = False
+        self._conn = self._file = None
+        url = str(storage.url)
+        key = int.from_bytes(hashlib.blake2b(f"hapticlearn-tune:{study_name}".encode(), digest_size=8).digest(),
+                             "big", signed=True)
+        if url.startswith("postgresql"):
+            self._conn = storage.engine.connect().execution_options(isolation_level="AUTOCOMMIT")
+            self._sql = (f"SELECT pg_advisory_lock({key:d})", f"SELECT pg_advisory_unlock({key:d})")
+        elif url.startswith("sqlite:///") and os.name == "posix":
+            self._path = Path(url[len("sqlite:///"):] + ".lock")
+
+    def acquire(self) -> None:
+        if self._held:
+            return
+        if self._conn is not None:
+            self._conn.exec_driver_sql(self._sql[0])
+        elif getattr(self, "_path", None) is not None:
+            import fcntl
+
+            self._file = open(self._path, "a")  # held across calls, closed in release
+            fcntl.flock(self._file, fcntl.LOCK_EX)
+        self._held = True
+
+    def release(self) -> None:
+        if not self._held:
+            return
+        self._held = False
+        if self._conn is not None:
+            self._conn.exec_driver_sql(self._sql[1])
+        elif self._file is not None:
+            self._file.close()  # closing drops the flock
+            self._file = None
+
+    def close(self) -> None:
+        self.release()
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
 
 
 @dataclass
@@ -314,11 +382,13 @@ def _claim(trial, n_trials: int) -> None:
         raise _SurplusTrial(f"trial {trial.number} is one too many ({n_trials} trials held)")
 
 
-def _objective(spec: _WorkerSpec):
+def _objective(spec: _WorkerSpec, lock: _ClaimLock | None = None):
     worker = f"{socket.gethostname()}:{os.getpid()}"
     estimator = spec.template()
 
     def objective(trial):
+        if lock is not None:
+            lock.release()  # the trial exists now: the next worker may count
         _claim(trial, spec.n_trials)
         trial.set_user_attr("worker", worker)
         params = suggest_params(trial, spec.space)
@@ -332,45 +402,57 @@ def _objective(spec: _WorkerSpec):
     return objective
 
 
-def _run_worker(spec: _WorkerSpec, study=None) -> int:
+def _run_worker(spec: _WorkerSpec, study=None, storage=None) -> int:
     """Join the study and run trials until it holds ``n_trials`` finished ones; returns how many this ran.
 
-    ``study`` is the study object when the worker runs in the calling process; a worker process loads it
-    from ``spec.url`` with its own seeded sampler. Before each trial the worker fails stale trials (their
-    re-queued copies come first), then takes a place if one is free. When every place is taken but some
-    are still running elsewhere it waits, because a running trial whose worker dies comes back as waiting.
+    ``study`` and ``storage`` are given when the worker runs in the calling process; a worker process loads
+    the study from ``spec.url`` with its own seeded sampler. Under the study's :class:`_ClaimLock` the worker
+    fails stale trials (their re-queued copies come first), counts, and takes a place if one is free. When
+    every place is taken but some are still running elsewhere it waits, because a running trial whose worker
+    dies comes back as waiting.
     """
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     optimize_log = logging.getLogger("optuna.study._optimize")
-    if _not_surplus not in optimize_log.filters:
-        optimize_log.addFilter(_not_surplus)
+    if _SURPLUS_LOG_FILTER not in optimize_log.filters:
+        optimize_log.addFilter(_SURPLUS_LOG_FILTER)
     if study is None:
         storage = make_storage(spec.url, heartbeat_interval=spec.heartbeat_interval,
                                grace_period=spec.grace_period, max_retry=spec.max_retry)
         study = optuna.load_study(study_name=spec.study_name, storage=storage, sampler=_sampler(spec.seed),
                                   pruner=_pruner())
-    shared = spec.url is not None
-    objective = _objective(spec)
+    shared = storage is not None
+    lock = _ClaimLock(storage, spec.study_name) if shared else None
+    objective = _objective(spec, lock)
     poll = max(0.2, min(2.0, spec.heartbeat_interval / 2))
     start, n_run = time.monotonic(), 0
-    while spec.timeout is None or time.monotonic() - start < spec.timeout:
-        if shared:
-            with _quiet_experimental():
-                optuna.storages.fail_stale_trials(study)
-        done, running, waiting = _counts(study)
-        if done >= spec.n_trials:
-            break
-        if done + running + waiting >= spec.n_trials and not waiting:
-            if not shared:  # in memory: nobody else can be running
+    try:
+        while spec.timeout is None or time.monotonic() - start < spec.timeout:
+            if lock is not None:
+                lock.acquire()
+                with _quiet_experimental():
+                    optuna.storages.fail_stale_trials(study)
+            done, running, waiting = _counts(study)
+            if done >= spec.n_trials:
                 break
-            time.sleep(poll)  # the rest runs elsewhere: wait for it to finish, or to come back
-            continue
-        remaining = None if spec.timeout is None else max(0.0, spec.timeout - (time.monotonic() - start))
-        with _quiet_experimental():
-            study.optimize(objective, n_trials=1, timeout=remaining, catch=(_SurplusTrial,))
-        n_run += 1
+            if done + running + waiting >= spec.n_trials and not waiting:
+                if not shared:  # in memory: nobody else can be running
+                    break
+                lock.release()
+                time.sleep(poll)  # the rest runs elsewhere: wait for it to finish, or to come back
+                continue
+            remaining = None if spec.timeout is None else max(0.0, spec.timeout - (time.monotonic() - start))
+            try:
+                with _quiet_experimental():
+                    study.optimize(objective, n_trials=1, timeout=remaining, catch=(_SurplusTrial,))
+            finally:
+                if lock is not None:
+                    lock.release()  # the objective released it, unless the trial failed before starting
+            n_run += 1
+    finally:
+        if lock is not None:
+            lock.close()
     return n_run
 
 
@@ -398,7 +480,7 @@ def _mp_context():
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         # this module imports torch; a process's first optimizer imports torch._dynamo (seconds): once, here
-        ctx.set_forkserver_preload([__name__, "torch._dynamo"])
+        ctx.set_forkserver_preload([__name__, "optuna", "torch._dynamo", "hapticlearn.models.torch"])
         return ctx
     return multiprocessing.get_context("spawn")
 
@@ -530,7 +612,7 @@ def tune(
                        heartbeat_interval=heartbeat_interval, grace_period=grace_period, max_retry=max_retry)
     if done < n_trials:
         if n_workers == 1:
-            _run_worker(spec, study=study)
+            _run_worker(spec, study=study, storage=rdb)
         else:
             _run_processes(spec, seeds)
     return optuna.load_study(study_name=study.study_name, storage=rdb) if rdb is not None else study

@@ -52,14 +52,10 @@ def _states(study) -> dict[str, int]:
 
 
 def _check_once(study, n_trials: int) -> None:
-    """n_trials finished, each trial number once, nothing left running or waiting, and any failed trial is
-    a surplus that a race created and gave up before drawing parameters (never a lost one)."""
-    states = _states(study)
-    assert states.get("DONE") == n_trials and not {"RUNNING", "WAITING"} & set(states), states
-    assert sorted(t.number for t in study.trials) == list(range(len(study.trials)))
-    for t in study.trials:
-        if t.state.name == "FAIL":
-            assert "surplus" in t.user_attrs and not t.params, t
+    """n_trials finished, each trial number once, nothing failed (the claim lock of PostgreSQL and SQLite
+    leaves no surplus trial), nothing left running or waiting."""
+    assert _states(study) == {"DONE": n_trials}, _states(study)
+    assert sorted(t.number for t in study.trials) == list(range(n_trials))
 
 
 def _free_port() -> int:
@@ -141,14 +137,14 @@ def test_two_workers_on_postgres_finish_each_trial_once(postgres_db):
     study = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=6, storage=postgres_db,
                  study_name="two", n_workers=2, heartbeat_interval=1)
     _check_once(study, 6)
-    done = [t for t in study.trials if t.state.name != "FAIL"]
+    done = study.trials
     assert all(4 <= t.params["n_units"] <= 12 for t in done)
     assert all(np.isfinite(t.value) for t in done if t.state.name == "COMPLETE")
     workers = {t.user_attrs["worker"] for t in done}
     assert 1 <= len(workers) <= 2 and all(w.split(":")[1] != str(os.getpid()) for w in workers)  # processes
     again = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=6, storage=postgres_db,
                  study_name="two", n_workers=2, heartbeat_interval=1)
-    assert len(again.trials) == len(study.trials)  # rerun of a finished study: nothing more
+    assert len(again.trials) == 6  # rerun of a finished study: nothing more
 
 
 def test_resume_on_postgres_keeps_completed_trials(postgres_db):
@@ -196,8 +192,7 @@ def test_killed_worker_trial_is_failed_and_retried(postgres_db):
     assert dead.state.name == "FAIL"  # marked failed once its heartbeat was older than the grace period
     retries = [t for t in study.trials if t.system_attrs.get("failed_trial") == killed["number"]]
     assert len(retries) == 1 and retries[0].state.name in ("COMPLETE", "PRUNED") and retries[0].params == dead.params
-    states = _states(study)
-    assert states["DONE"] == n_trials and not {"RUNNING", "WAITING"} & set(states), states
+    assert _states(study) == {"DONE": n_trials, "FAIL": 1}  # the killed trial, nothing else failed or left
     assert retries[0].user_attrs["worker"] != f"{socket.gethostname()}:{killed['pid']}"  # a live worker ran it
 
 
