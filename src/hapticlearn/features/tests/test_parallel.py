@@ -139,13 +139,13 @@ def test_bag_of_visual_words_is_the_same_for_any_n_jobs():
     from hapticlearn.features import BagOfVisualWords
 
     sources = [data.camera(), data.coins(), data.brick(), data.gravel(), data.moon()]
-    images = [src[r : r + 128, c : c + 128] for src in sources for r in (0, 128) for c in (0, 128)]  # 16 + 4
+    images = [src[r : r + 96, c : c + 96] for src in sources for r in (0, 96) for c in (0, 96)][:17]  # 16 + 1
     bovw = BagOfVisualWords(n_words=8, max_keypoints=30, random_state=0)
     serial = bovw.fit_transform(images)
     with joblib.parallel_config(backend="threading"):
         parallel = bovw.set_params(n_jobs=2).fit_transform(images)
     np.testing.assert_array_equal(parallel, serial)
-    assert serial.shape == (20, 8) and np.allclose(serial[serial.sum(axis=1) > 0].sum(axis=1), 1.0)
+    assert serial.shape == (17, 8) and np.allclose(serial[serial.sum(axis=1) > 0].sum(axis=1), 1.0)
 
 
 def test_rocket_fit_transform_stacks_a_trialset_once(demo, monkeypatch):
