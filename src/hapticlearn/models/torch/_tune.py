@@ -474,13 +474,19 @@ def _worker_main(spec: _WorkerSpec, conn) -> None:
         conn.close()
 
 
+#: Imported once by the fork server, not by every worker: this module (torch), what a process's first optimizer
+#: imports (torch._dynamo) and what RDBStorage imports on first use (alembic, the ORM, the dialects): seconds each.
+_PRELOAD = [__name__, "hapticlearn.models.torch", "torch._dynamo", "optuna", "optuna.storages._rdb.models",
+            "sqlalchemy.orm", "sqlalchemy.dialects.sqlite", "sqlalchemy.dialects.postgresql.psycopg2", "psycopg2",
+            "alembic.command", "alembic.config", "alembic.migration", "alembic.script", "alembic.runtime.environment"]
+
+
 def _mp_context():
     """``forkserver`` (children forked from a clean server that imported torch once, never fork-after-use)
     where the platform has it, else ``spawn``."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
-        # this module imports torch; a process's first optimizer imports torch._dynamo (seconds): once, here
-        ctx.set_forkserver_preload([__name__, "optuna", "torch._dynamo", "hapticlearn.models.torch"])
+        ctx.set_forkserver_preload(_PRELOAD)
         return ctx
     return multiprocessing.get_context("spawn")
 
