@@ -264,7 +264,8 @@ _FAMILY_PARAMS = {
 #: temperature left from earlier touches at the start of a trial; ``grade_overlap``: sd (log10 units) of the
 #: object-specific offset between a graded property and the parameter it is binned from, so grades overlap.
 #: ``calibrated`` (the default) is set from the calibration report against the real corpora
-#: (``hapticlearn simulate --calibrate``, docs/simulation.md).
+#: (``hapticlearn simulate --calibrate``, docs/simulation.md); it applies to PHAC-like corpora, the only ones
+#: with real raw recordings to calibrate against (``vhac``, ``nico`` and ``vt`` use ``medium`` under it).
 _OLD = {
     "stiffness_jitter": 1.0,
     "force_jitter": 0.0,
@@ -628,7 +629,7 @@ def make_objects(
     """
     from ._physics import resolve_seed
 
-    knobs = check_difficulty(difficulty)
+    knobs = check_difficulty("medium" if difficulty == "calibrated" and kind != "phac" else difficulty)
     seed = resolve_seed(random_state)
     if kind not in ("phac", "vhac", "nico", "vt"):
         raise ValueError(f"kind must be 'phac', 'vhac', 'nico' or 'vt', got {kind!r}")

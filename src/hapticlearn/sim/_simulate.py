@@ -193,7 +193,8 @@ def simulate(
         rater noise; ``calibrated`` (the default) adds the nuisance measured against the real corpora
         (per-trial contact stiffness and force variation, surface heterogeneity, the finger's thermal
         history, overlapping grades; :data:`~hapticlearn.sim.DIFFICULTIES` documents each knob). The
-        old default was ``medium``.
+        old default was ``medium``. Only ``phac`` has real raw recordings to calibrate against: for
+        ``vhac``, ``nico`` and ``vt``, ``calibrated`` is ``medium``.
     random_state : int, optional
         Seed; the same seed gives byte-identical arrays.
     verbose : bool, optional
@@ -208,6 +209,8 @@ def simulate(
     if size not in SIZES[preset]:
         raise ValueError(f"size must be one of {list(SIZES[preset])}, got {size!r}")
     knobs = check_difficulty(difficulty)
+    if difficulty == "calibrated" and preset != "phac":  # only PHAC has real raw recordings to calibrate against
+        knobs = check_difficulty("medium")
     seed = resolve_seed(random_state)
     default_objects, default_trials = SIZES[preset][size]
     n_objects = default_objects if n_objects is None else n_objects

@@ -82,6 +82,12 @@ def test_calibrated_is_a_documented_preset_and_the_old_ones_keep_their_knobs():
     assert DIFFICULTIES["calibrated"]["grade_overlap"] > 0 and DIFFICULTIES["calibrated"]["stiffness_jitter"] > 1
 
 
+def test_calibrated_is_medium_where_there_is_nothing_to_calibrate_against():
+    from hapticlearn.sim import simulate
+
+    assert simulate("nico", n_objects=3, n_trials=2) == simulate("nico", n_objects=3, n_trials=2, difficulty="medium")
+
+
 def test_hold_statistics_on_simulated_holds(phac_tiny):
     st = hold_statistics(phac_tiny[:4])
     assert len(st) == 8  # 4 trials x 2 fingers
