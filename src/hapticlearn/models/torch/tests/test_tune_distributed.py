@@ -19,6 +19,7 @@ optuna = pytest.importorskip("optuna")
 from hapticlearn.models.torch import NicoLSTMClassifier  # noqa: E402
 from hapticlearn.models.torch._tune import (  # noqa: E402
     _claim,
+    _ClaimLock,
     _SurplusTrial,
     make_storage,
     storage_url,
@@ -130,7 +131,8 @@ def test_cli_reports_an_unreachable_server_in_one_line(tmp_path):
 
 # ----------------------------------------------------------------------------- real PostgreSQL server
 # Worker processes start from a fork server that imports torch once per session (about 10 s of wall time on
-# the loaded 2-core machine), hence the tests that start processes are ``slow``.
+# the loaded 2-core machine), hence the tests that fit models are ``slow``; the default suite keeps the server,
+# the storage errors, the claim lock and the counting logic (about 11 s of wall, 3 s of CPU at load 15).
 @pytest.mark.slow
 def test_two_workers_on_postgres_finish_each_trial_once(postgres_db):
     X, y, groups = _data()
@@ -147,6 +149,31 @@ def test_two_workers_on_postgres_finish_each_trial_once(postgres_db):
     assert len(again.trials) == 6  # rerun of a finished study: nothing more
 
 
+def test_claim_lock_is_exclusive_on_postgres_and_sqlite(postgres_db, tmp_path):
+    import fcntl
+
+    storage = make_storage(postgres_db, heartbeat_interval=1)  # the session's real server
+    first, second = _ClaimLock(storage, "s"), _ClaimLock(storage, "s")
+    try_lock = first._sql[0].replace("pg_advisory_lock", "pg_try_advisory_lock")
+    first.acquire()
+    assert second._conn.exec_driver_sql(try_lock).scalar() is False  # another session must wait
+    first.release()
+    assert second._conn.exec_driver_sql(try_lock).scalar() is True
+    second._conn.exec_driver_sql(second._sql[1])
+    assert _ClaimLock(storage, "other")._sql != first._sql  # one lock per study
+    first.close()
+    second.close()
+
+    lock = _ClaimLock(make_storage(tmp_path / "s.db", heartbeat_interval=1), "s")
+    lock.acquire()
+    with open(tmp_path / "s.db.lock") as other, pytest.raises(BlockingIOError):
+        fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    lock.close()
+    with open(tmp_path / "s.db.lock") as other:
+        fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)  # free again
+
+
+@pytest.mark.slow
 def test_resume_on_postgres_keeps_completed_trials(postgres_db):
     X, y, groups = _data()
     first = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=2, storage=postgres_db, study_name="r",
