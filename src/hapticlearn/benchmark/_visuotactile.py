@@ -390,8 +390,8 @@ def _pipelines() -> dict[str, BenchmarkPipeline]:
     for m in (1, 11):
         pipes[f"deep_late_effnet_pixels/{m}"] = BenchmarkPipeline(
             lambda seed, fast, m=m: make_pipeline(SequencePrefix(m), _deep_late(seed, fast)), "effnet",
-            family="fusion", description=f"deep late fusion (engine-trained) of EfficientNet vision and pixel "
-            f"touch, {m} touch(es)")
+            family="fusion", slow=True,
+            description=f"deep late fusion (engine-trained) of EfficientNet vision and pixel touch, {m} touch(es)")
     pipes["touch_small_cnn/1"] = BenchmarkPipeline(fused(PosteriorProductFusion, "", _touch_cnn, 1), "effnet",
                                                    family="neural", description="small CNN on one touch disc")
     pipes["touch_small_cnn/11"] = BenchmarkPipeline(fused(PosteriorProductFusion, "", _touch_cnn, 11), "effnet",
