@@ -13,7 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..preprocessing._image_input import collect_images, to_uint8
 from ..preprocessing._images import _cv2, rgb_to_grey
-from ._phac_static import run_batches
+from ..utils._parallel import run_batches
 
 __all__ = ["BagOfVisualWords", "keypoint_descriptors", "word_histograms"]
 

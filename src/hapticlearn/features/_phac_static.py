@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from numbers import Integral
 
 import numpy as np
-from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils._param_validation import StrOptions
 from sklearn.utils.validation import check_is_fitted
@@ -15,26 +14,14 @@ from sklearn.utils.validation import check_is_fitted
 from .._trial import Signal, Trial
 from .._trialset import TrialSet
 from ..preprocessing._tags import haptic_tags
-from ..utils._logging import logger, progress
+from ..utils._logging import logger
+from ..utils._parallel import run_batches
 from . import _phac_math as pm
 
-__all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features", "run_batches", "TRIALS_PER_TASK"]
+__all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features", "TRIALS_PER_TASK"]
 
 #: Trials per parallel task: fixed, so the batches (and the vectorised TDC fits) are the same for any n_jobs.
 TRIALS_PER_TASK = 8
-
-
-def run_batches(func: Callable, args: Sequence[tuple], *, n_jobs: int | None = None, desc: str = "") -> list:
-    """``[func(*a) for a in args]``, on ``n_jobs`` joblib workers when that is more than one.
-
-    The order of the results is the order of ``args`` whatever the backend (loky processes, threads,
-    or a Dask cluster through ``joblib.parallel_config(backend="dask")``). ``n_jobs=None`` follows
-    the active ``joblib.parallel_config`` (1 outside one).
-    """
-    if effective_n_jobs(n_jobs) == 1:
-        return [func(*a) for a in progress(args, desc=desc, total=len(args))]
-    tasks = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(func)(*a) for a in args)
-    return list(progress(tasks, desc=f"{desc} ({effective_n_jobs(n_jobs)} workers)", total=len(args)))
 
 
 def _static_batch(fx: PHACStaticFeatures, trials: Sequence[Trial]) -> tuple[np.ndarray, list[str]]:

@@ -30,7 +30,7 @@ from threadpoolctl import threadpool_limits
 
 from ..preprocessing._image_input import collect_images
 from ..preprocessing._images import _LUMA
-from ._phac_static import run_batches
+from ..utils._parallel import run_batches
 
 __all__ = ["ZernikeMoments", "zernike_pca", "zernike_orders"]
 
