@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import socket
+import sys
 from pathlib import Path
 
 import pytest
@@ -30,6 +31,19 @@ def _tmp_data_home(tmp_path_factory):
         os.environ.pop("HAPTICLEARN_DATA", None)
     else:
         os.environ["HAPTICLEARN_DATA"] = old
+
+
+@pytest.fixture(autouse=True)
+def _torch_one_thread():
+    """torch computes on one thread in tests, wherever torch was imported (collection, or an earlier test).
+
+    ``make test`` already runs one test file per core (``-n 2``); a second intra-op thread per worker made
+    training spin-wait for a busy core (a docs example took ~10x the CPU it needs). Results then also do
+    not depend on the machine's core count. Test files that set their own thread count still do.
+    """
+    torch = sys.modules.get("torch")
+    if hasattr(torch, "set_num_threads") and torch.get_num_threads() != 1:
+        torch.set_num_threads(1)
 
 
 @pytest.fixture(autouse=True)
