@@ -85,7 +85,11 @@ def test_calibrated_is_a_documented_preset_and_the_old_ones_keep_their_knobs():
 def test_calibrated_is_medium_where_there_is_nothing_to_calibrate_against():
     from hapticlearn.sim import simulate
 
-    assert simulate("nico", n_objects=3, n_trials=2) == simulate("nico", n_objects=3, n_trials=2, difficulty="medium")
+    a = simulate("nico", n_objects=3, n_trials=2)
+    b = simulate("nico", n_objects=3, n_trials=2, difficulty="medium")
+    assert list(a) == list(b)  # the same trials, byte for byte (only the provenance names the difficulty)
+    pd.testing.assert_frame_equal(a.objects, b.objects)
+    assert a.provenance["difficulty"] == "calibrated" and b.provenance["difficulty"] == "medium"
 
 
 def test_hold_statistics_on_simulated_holds(phac_tiny):
