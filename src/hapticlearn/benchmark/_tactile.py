@@ -176,7 +176,7 @@ def _penn_pipelines(per_label: bool) -> dict[str, BenchmarkPipeline]:
             "static", description="soft vote of the logistic regression and boosting, threshold tuned on inner "
             "object folds"),
         "select_threshold": BenchmarkPipeline(
-            lambda seed, fast: wrap(_select_threshold(seed, fast)), "static", slow=not per_label,
+            lambda seed, fast: wrap(_select_threshold(seed, fast)), "static", slow=True,
             description="per adjective: logistic regressions (all features, C 0.1 / 0.01, each EP alone) and the "
             "soft vote, the best with its threshold chosen by F1 on inner object folds"),
         "hgb_static": BenchmarkPipeline(
