@@ -18,8 +18,9 @@ average is printed: on a shared machine, wall times are inflated, CPU times less
 
 Usage: ``python benchmarks/bench_shards.py [--quick] [--n-shards N] [--objects-per-shard K]
 [--features stats|phac] [--folder PATH] [--eager]``; a ``--folder`` that holds a corpus is reused.
-The default (10 shards x 12 objects x 10 trials, 1200 trials) takes about 8 CPU-minutes;
-``--quick`` (10 shards x 2 objects, 200 trials) about 1.5. ``--eager`` adds the eager-load reference.
+The default (10 shards x 14 objects x 10 trials, 1400 trials, 2.8 GB: 10.7x the real corpus) takes
+about 8.5 CPU-minutes (12 objects per shard: 7.3, measured); ``--quick`` (10 shards x 2 objects,
+200 trials) about 1.5. ``--eager`` adds the eager-load reference (about 2 CPU-minutes more).
 """
 
 from __future__ import annotations
@@ -115,7 +116,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="10 shards of 2 objects (a fifth of the default)")
     parser.add_argument("--n-shards", type=int, default=10)
-    parser.add_argument("--objects-per-shard", type=int, default=None, help="default 12 (2 with --quick)")
+    parser.add_argument("--objects-per-shard", type=int, default=None, help="default 14 (2 with --quick)")
     parser.add_argument("--features", choices=("stats", "phac"), default="stats")
     parser.add_argument("--folder", type=Path, default=None, help="write the corpus here (kept); default a temp dir")
     parser.add_argument("--eager", action="store_true", help="also measure loading the whole corpus eagerly")
@@ -129,7 +130,7 @@ def main() -> int:
 
     import numpy as np
 
-    per_shard = args.objects_per_shard or (2 if args.quick else 12)
+    per_shard = args.objects_per_shard or (2 if args.quick else 14)
     scratch = Path(tempfile.mkdtemp(prefix="bench_shards_"))
     folder = args.folder or scratch / "corpus"
     try:
