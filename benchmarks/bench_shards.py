@@ -114,7 +114,7 @@ def _run(task: str, folder: Path, features: str, out: Path, extra: str = "") -> 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="10 shards of 2 objects (a fifth of the default)")
+    parser.add_argument("--quick", action="store_true", help="10 shards of 2 objects x 10 trials (200 trials)")
     parser.add_argument("--n-shards", type=int, default=10)
     parser.add_argument("--objects-per-shard", type=int, default=None, help="default 14 (2 with --quick)")
     parser.add_argument("--features", choices=("stats", "phac"), default="stats")
