@@ -149,6 +149,8 @@ def iter_simulated_shards(
     if difficulty is None:  # simulate's own default, whatever it is
         difficulty = inspect.signature(simulate).parameters["difficulty"].default
     knobs = check_difficulty(difficulty)
+    if difficulty == "calibrated" and preset != "phac":  # as simulate: only PHAC is calibrated against real data
+        knobs = check_difficulty("medium")
     seed = resolve_seed(random_state)
     default_objects, default_trials = SIZES[preset][size]
     n_objects = default_objects if n_objects is None else n_objects
