@@ -8,6 +8,7 @@ papers' methods as the reproductions build them (``chu2013``, ``gao2020``) besid
 
 from __future__ import annotations
 
+import hashlib
 from typing import Any
 
 import numpy as np
@@ -223,7 +224,9 @@ def _raw_inputs(trials, memory, key: str, *, fingers=None) -> dict[str, Any]:
                 "static": None if static is None else np.asarray(static, dtype=float)}
 
     cached = memory.cache(compute, ignore=["trials"]) if memory is not None else compute
-    out = cached(key, len(trials), trials=trials)
+    # the key names the trials themselves: two fast tasks may pick different materials with the same count
+    ids = hashlib.sha256("\n".join(map(str, trials.trial_ids)).encode()).hexdigest()[:16]
+    out = cached(f"{key} trials={ids}", len(trials), trials=trials)
     # paper 001's image: every channel sub-sampled (its "compression") to 32 points, channels as rows
     out["haptic_image"] = np.ascontiguousarray(subsample_to(out["raw"], HAPTIC_IMAGE_POINTS))
     return {k: v for k, v in out.items() if v is not None}
@@ -254,9 +257,10 @@ def _slide_setup(task_name: str):
     def setup(data_home, fast: bool, seed: int, memory) -> BenchmarkSetup:
         task = get_task(task_name)
         trials = task.load_trials(data_home, trials=range(1, 9) if fast else None)
-        if fast:  # 6 materials covering the roughness classes, 8 slides each
-            table = trials.objects
-            picks = table.groupby("roughness").head(2).index[:6]
+        if fast:  # 6 materials covering the target's classes (2 of each roughness, 3 of each thickness), 8 slides
+            table = trials.objects  # each: every leave-one-material-out fold then trains on both thickness classes
+            by = "thickness" if task_name.endswith("thickness") else "roughness"
+            picks = table.groupby(by).head(3 if by == "thickness" else 2).index[:6]
             trials = _subset(trials, picks)
         data = task.from_trials(trials)
         if task_name.endswith("material"):
