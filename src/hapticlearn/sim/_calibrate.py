@@ -307,7 +307,14 @@ def honest_f1(X, Y, groups, trial_ids, labels, *, data: str, random_state: int =
     from ..evaluation import Evaluation, Task, TaskData
     from ..model_selection import AdjectiveStratifiedObjectSplit
 
-    td = TaskData(np.asarray(X, dtype=float), np.asarray(Y).astype(int), np.asarray(labels, dtype=object), groups,
+    Y = np.asarray(Y).astype(int)
+    groups = np.asarray(groups, dtype=object)
+    # a label needs two positive and two negative objects for both sides of a split; the others are NaN
+    keep = [j for j in range(Y.shape[1])
+            if 2 <= np.unique(groups[Y[:, j] == 1]).size <= np.unique(groups).size - 2]  # fmt: skip
+    if not keep:
+        return pd.Series(np.nan, index=[str(a) for a in labels])
+    td = TaskData(np.asarray(X, dtype=float), Y[:, keep], np.asarray(labels, dtype=object)[keep], groups,
                   trial_ids)  # fmt: skip
     task = Task(f"calibrate/{data}-adjectives", dataset=f"calibrate:{data}", target="adjectives",
                 kind="multilabel", data=data, loader=lambda data_home=None: td)  # fmt: skip
