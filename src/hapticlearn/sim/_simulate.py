@@ -48,6 +48,8 @@ def check_corpus_size(n_objects: int | None = None, n_trials: int | None = None)
             raise ValueError(f"{name} = {value:,} is above the limit of {limit:,}")
     if n_objects is not None and n_trials is not None and n_objects * n_trials > MAX_TRIALS:
         raise ValueError(f"n_objects × n_trials = {n_objects * n_trials:,} trials is above the limit of {MAX_TRIALS:,}")
+
+
 _N_SESSIONS = {"phac": 3, "vhac": 2, "nico": 5, "vt": 2}
 # random streams: objects 1, surface 3, trials 5, sensors 7, sessions 8, images 9
 _S_SURFACE, _S_TRIAL, _S_SENSOR, _S_SESSION, _S_IMAGE = 3, 5, 7, 8, 9
