@@ -235,7 +235,7 @@ def _summary(results: Results, metric: str, n_boot: int = 1000) -> pd.DataFrame:
     out = results.summary(ci=False)
     out["ci_low"], out["ci_high"] = np.nan, np.nan
     for i in out.index[(out["metric"] == metric) & (out["label"] == "")]:
-        out.loc[i, ["ci_low", "ci_high"]] = results._ci(out.at[i, "pipeline"], metric, "", n_boot, 0.95, 0)
+        out.loc[i, ["ci_low", "ci_high"]] = results._ci(out.at[i, "pipeline"], metric, "", n_boot, 0.95, 0)[:2]
     return out
 
 

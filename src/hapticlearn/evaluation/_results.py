@@ -84,8 +84,11 @@ class Results:
     def summary(self, *, ci: bool = True, n_boot: int = 1000, level: float = 0.95, random_state=0) -> pd.DataFrame:
         """Mean and std over folds per pipeline, metric and label, with a bootstrap CI over test objects.
 
-        The CI resamples the test objects of the pooled predictions (all folds); where every label was evaluated
-        on its own splits, the ``""`` row is the mean over labels of their fold means and has no CI.
+        The CI resamples the test objects of the pooled predictions (all folds), so it bounds ``pooled``, the
+        metric on those pooled predictions; that can differ from the fold ``mean`` (F1 over leave-one-object-out
+        folds, say, where a fold without positives scores 0), and then the mean may lie outside the CI. Where
+        every label was evaluated on its own splits, the ``""`` row is the mean over labels of their fold means
+        and has no CI.
         """
         f = self.frame
         keys = ["pipeline", "metric", "label"]
@@ -109,6 +112,7 @@ class Results:
             bounds = [self._ci(r.pipeline, r.metric, r.label, n_boot, level, random_state) for r in out.itertuples()]
             out["ci_low"] = [b[0] for b in bounds]
             out["ci_high"] = [b[1] for b in bounds]
+            out["pooled"] = [b[2] for b in bounds]
         return out.sort_values(["pipeline", "metric", "label"], kind="stable").reset_index(drop=True)
 
     def pooled_predictions(self, pipeline: str, label: str = "") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -129,7 +133,7 @@ class Results:
     def _ci(self, pipeline: str, metric: str, label: str, n_boot: int, level: float, random_state):
         per_label = {m["scope"] for m in self.manifest} != {""}
         if per_label and label == "":
-            return np.nan, np.nan
+            return np.nan, np.nan, np.nan
         scope = label if per_label else ""
         kind = "binary" if per_label else self.record["kind"]
         first = next(e for e in self.folds if e["pipeline"] == pipeline and e["scope"] == scope)
@@ -145,8 +149,8 @@ class Results:
             res = bootstrap_ci(metric_fn, yt, yp, groups, n_boot=n_boot, level=level,
                                random_state=random_state, with_groups=True)
         except ValueError:
-            return np.nan, np.nan
-        return res["low"], res["high"]
+            return np.nan, np.nan, np.nan
+        return res["low"], res["high"], res["estimate"]
 
     def _pooled_labels(self, pipeline: str, labels: list[str]):
         """Per-label test predictions of ``pipeline`` as one trial x label 0/1 table (0 where not tested)."""

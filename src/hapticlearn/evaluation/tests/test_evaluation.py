@@ -91,6 +91,16 @@ def test_majority_baseline_golden_values():
     assert acc == [1.0, 1.0, 0.0]  # test a: train b,c -> tie x/y -> 'x' first; test b -> 'x'; test c -> 'x'
 
 
+def test_summary_ci_bounds_the_pooled_score_not_the_fold_mean():
+    # the same folds as above: fold accuracies [1, 1, 0] (mean 2/3), pooled over the 5 test trials 4/5
+    data = _tiny(["x", "x", "x", "x", "y"], ["a", "a", "b", "b", "c"])
+    task = Task("tiny", dataset="demo", target="t", data="simulated")
+    res = Evaluation(task, protocol=LeaveOneObjectOut(), data=data).run({"spy": _Spy()})
+    row = res.summary(n_boot=200).query("pipeline == 'majority' and metric == 'accuracy'").iloc[0]
+    assert row["mean"] == pytest.approx(2 / 3) and row["pooled"] == pytest.approx(0.8)
+    assert row.ci_low <= row.pooled <= row.ci_high
+
+
 def test_groups_reach_requesting_steps_through_routing():
     _Spy.calls = []
     data = _tiny(["x", "x", "y", "y", "x", "y"], ["a", "a", "b", "b", "c", "c"])
