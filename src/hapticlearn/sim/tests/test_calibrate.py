@@ -118,7 +118,8 @@ def test_report_on_the_real_hold_trials_is_deterministic(tmp_path, shared_datase
     medians = a.table[a.table["statistic"] == "median"].set_index("item")
     assert len(medians) == 14  # 3 DC channels x (level, noise), 2 electrode, 2 PAC, 4 bands
     real = medians["real"]
-    assert 0 < real["pdc_noise"] < 20 and 1500 < real["pac_level"] < 2500  # raw BioTac counts
+    # raw BioTac counts: the real DC channels move by under one count from frame to frame (MAD of the difference 0)
+    assert real["pdc_noise"] == 0 and 0 < real["pac_noise"] < 5 and 1500 < real["pac_level"] < 2500
     assert (tmp_path / "a" / "sim_hold.png").stat().st_size < 200_000
     assert (tmp_path / "a" / "calibration.csv").exists()
 
