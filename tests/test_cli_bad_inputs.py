@@ -179,7 +179,7 @@ CASES = [
     ("info-truncated", _info("truncated_h5"), r"truncated.h5"),
     ("info-text", _info("text_h5"), r"text.h5"),
     ("info-plain-hdf5", _info("plain_h5"), r"plain.h5"),
-    ("info-folder", lambda tmp, _: ["info", tmp], r"not an HDF5 file"),
+    ("info-folder", lambda tmp, _: ["info", tmp], r"no corpus\.json and no shard files"),
     ("info-bit-flipped", _info("flipped_h5"), r"flipped.h5"),
     # -- other commands -----------------------------------------------------------------------------------------
     ("import-missing-folder", lambda tmp, _: ["import", "csv", tmp / "nope", "--out", tmp / "x.h5"],

@@ -64,6 +64,15 @@ def register(app: typer.Typer) -> None:
         data_home: Annotated[
             Path | None, typer.Option("--data-home", help="Where the real corpora are (for --calibrate).")
         ] = None,
+        n_shards: Annotated[
+            int | None,
+            typer.Option(
+                "--n-shards",
+                min=1,
+                help="Write a corpus folder (--out) of N HDF5 shards and corpus.json, one shard in memory "
+                "at a time, instead of one file; open it with read_trialset(folder).",
+            ),
+        ] = None,
         overwrite: Overwrite = False,
         compression: CompressionOpt = Compression.default,
         progress: Annotated[
@@ -79,6 +88,10 @@ def register(app: typer.Typer) -> None:
             fail("--out FILE is required (a .h5 file; a folder with --calibrate)")
         if calibrate:
             _calibrate(out, size.value, difficulty.value, seed, data_home, overwrite)
+            return
+        if n_shards is not None:
+            _shards(preset.value, out, n_shards, objects, trials, size.value, difficulty.value, seed,
+                    overwrite, compression_filter(compression), progress)
             return
         if out.suffix.lower() not in (".h5", ".hdf5"):
             fail(f"{out}: a hapticlearn file must end in .h5 or .hdf5")
@@ -126,3 +139,24 @@ def _calibrate(out: Path, size: str, difficulty: str, seed: int, data_home: Path
         f"calibration report: {len(report.table)} rows, {len(report.figures)} figures → {out} "
         f"(CPU {report.cpu_s:.0f} s, wall {report.wall_s:.0f} s)"
     )
+
+
+def _shards(preset, out, n_shards, objects, trials, size, difficulty, seed, overwrite, compression, progress) -> None:
+    """``--n-shards``: :func:`hapticlearn.sim.simulate_corpus` into the folder ``out``."""
+    import json
+
+    from ..sim import simulate_corpus
+
+    if out.exists() and not out.is_dir():
+        fail(f"{out}: --n-shards writes a folder, and this is a file")
+    try:
+        manifest = simulate_corpus(
+            preset, out, n_shards, n_objects=objects, n_trials=trials, size=size, difficulty=difficulty,
+            random_state=seed, overwrite=overwrite, compression=compression, verbose=progress,
+        )
+    except FileExistsError as err:
+        fail(str(err).replace("pass overwrite=True", "pass --overwrite"))
+    except (ValueError, TypeError) as err:
+        fail(str(err))
+    info = json.loads(manifest.read_text(encoding="utf-8"))
+    console.print(f"{preset}: {info['n_trials']} trials in {len(info['shards'])} shards → {out}/ ({manifest.name})")

@@ -12,12 +12,13 @@ from ._calibrate import CalibrationReport, calibrate, sim_to_real
 from ._demo import make_demo_trials
 from ._labels import PHAC2_ADJECTIVES, VHAC_MATERIALS, rate_adjectives
 from ._objects import COLOURS, DEFAULT_DIFFICULTY, DIFFICULTIES, FAMILIES, SHAPES, grade_properties, make_objects
-from ._shards import simulate_corpus
+from ._shards import iter_simulated_shards, simulate_corpus
 from ._simulate import MAX_OBJECTS, MAX_TRIALS, MAX_TRIALS_PER_OBJECT, PRESETS, SIZES, check_corpus_size, simulate
 
 __all__ = [
     "simulate",
     "simulate_corpus",
+    "iter_simulated_shards",
     "calibrate",
     "sim_to_real",
     "CalibrationReport",

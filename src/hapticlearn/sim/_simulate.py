@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -63,9 +65,10 @@ def _trial_id(object_id: str, k: int, n_trials: int) -> str:
     return f"{object_id}_{k + 1:0{max(2, len(str(n_trials)))}d}"
 
 
-def _object_photos(preset: str, objects: pd.DataFrame, seed: int) -> dict[str, dict[str, np.ndarray]]:
+def _object_photos(preset: str, objects: pd.DataFrame, seed: int, first: int = 0) -> dict[str, dict[str, np.ndarray]]:
+    """Photos of ``objects``, the first at global object position ``first`` (its random streams' key)."""
     photos: dict[str, dict[str, np.ndarray]] = {}
-    for o, (oid, row) in enumerate(objects.iterrows()):
+    for o, (oid, row) in enumerate(objects.iterrows(), start=first):
         look = ObjectAppearance(row.to_dict(), [seed, _S_IMAGE, o, 0], size=_IMAGE_SIZE)
         views = {}
         if preset == "phac":  # 8 turntable angles
@@ -88,7 +91,7 @@ def _object_photos(preset: str, objects: pd.DataFrame, seed: int) -> dict[str, d
     return photos
 
 
-def _phac_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
+def _phac_trials(objects, n_trials, knobs, seed, verbose, first=0) -> list[Trial]:
     base_units = [BioTacUnit.draw(trial_rng(seed, _S_SENSOR, f)) for f in range(2)]
     sessions = {
         s: tuple(u.session(trial_rng(seed, _S_SESSION, s, f), knobs["drift"]) for f, u in enumerate(base_units))
@@ -100,21 +103,21 @@ def _phac_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
             SurfaceProfile(row["roughness_um"], row["texture_wavelength_mm"], trial_rng(seed, _S_SURFACE, o)),
             knobs,
         )
-        for o, (_, row) in enumerate(objects.iterrows())
+        for o, (_, row) in enumerate(objects.iterrows(), start=first)
     ]
     bank = NoiseBank(seed)
     jobs = [(o, k) for k in range(n_trials) for o in range(len(objects))]  # rounds over the objects, as PHAC-2 ran
     trials = []
     for o, k in progress(jobs, desc="simulating PHAC trials", verbose=verbose):
         session = _session(k, n_trials, "phac")
-        signals, meta = explorers[o].run(trial_rng(seed, _S_TRIAL, o, k), sessions[session], bank)
+        signals, meta = explorers[o].run(trial_rng(seed, _S_TRIAL, first + o, k), sessions[session], bank)
         oid = objects.index[o]
         meta.update({"trial_index": k, "session": session, "sensor": "biotac", "robot": "pr2"})
         trials.append(Trial(signals, trial_id=_trial_id(oid, k, n_trials), object_id=oid, meta=meta))
     return trials
 
 
-def _vhac_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
+def _vhac_trials(objects, n_trials, knobs, seed, verbose, first=0) -> list[Trial]:
     rest = {
         s: PDC_REST + trial_rng(seed, _S_SESSION, s).normal(0, 3.0 * knobs["drift"], 2)
         for s in range(_N_SESSIONS["vhac"])
@@ -125,31 +128,31 @@ def _vhac_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
     jobs = [(o, k) for k in range(n_trials) for o in range(len(objects))]
     for o, k in progress(jobs, desc="simulating VHAC grasps", verbose=verbose):
         session = _session(k, n_trials, "vhac")
-        signals, meta = graspers[o].run(trial_rng(seed, _S_TRIAL, o, k), rest[session], bank)
+        signals, meta = graspers[o].run(trial_rng(seed, _S_TRIAL, first + o, k), rest[session], bank)
         oid = objects.index[o]
         meta.update({"trial_index": k, "session": session, "sensor": "numatac", "robot": "kinova"})
         trials.append(Trial(signals, trial_id=_trial_id(oid, k, n_trials), object_id=oid, meta=meta))
     return trials
 
 
-def _nico_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
+def _nico_trials(objects, n_trials, knobs, seed, verbose, first=0) -> list[Trial]:
     hands = [NicoSqueeze(row.to_dict(), knobs) for _, row in objects.iterrows()]
     trials = []
     jobs = [(o, k) for k in range(n_trials) for o in range(len(objects))]
     for o, k in progress(jobs, desc="simulating NICO squeezes", verbose=verbose):
-        signals, meta = hands[o].run(trial_rng(seed, _S_TRIAL, o, k))
+        signals, meta = hands[o].run(trial_rng(seed, _S_TRIAL, first + o, k))
         oid = objects.index[o]
         meta.update({"trial_index": k, "experimenter": k % _N_SESSIONS["nico"], "sensor": "nico_hand"})
         trials.append(Trial(signals, trial_id=_trial_id(oid, k, n_trials), object_id=oid, meta=meta))
     return trials
 
 
-def _vt_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
+def _vt_trials(objects, n_trials, knobs, seed, verbose, first=0) -> list[Trial]:
     domes = [TactileDome(row.to_dict(), row["category"], size=_IMAGE_SIZE) for _, row in objects.iterrows()]
     trials = []
     jobs = [(o, k) for o in range(len(objects)) for k in range(n_trials)]
     for o, k in progress(jobs, desc="simulating VT touches", verbose=verbose):
-        image, feature = domes[o].touch(trial_rng(seed, _S_TRIAL, o, k), knobs["noise"])
+        image, feature = domes[o].touch(trial_rng(seed, _S_TRIAL, first + o, k), knobs["noise"])
         oid = objects.index[o]
         meta = {"trial_index": k, "contact_feature": feature, "sensor": "optical_tactile"}
         trials.append(
@@ -158,6 +161,9 @@ def _vt_trials(objects, n_trials, knobs, seed, verbose) -> list[Trial]:
     return trials
 
 
+#: Trials of a group of objects: ``runner(objects, n_trials, knobs, seed, verbose, first)``, where ``first`` is
+#: the global position of the group's first object (the key of its random streams), so a corpus simulated
+#: in groups of objects (``simulate_corpus``) holds the trials of one ``simulate`` call.
 _RUNNERS = {"phac": _phac_trials, "vhac": _vhac_trials, "nico": _nico_trials, "vt": _vt_trials}
 
 
@@ -206,6 +212,29 @@ def simulate(
     -------
     TrialSet
     """
+    catalogue = make_catalogue(preset, n_objects, n_trials, size, difficulty, random_state)
+    trials = _RUNNERS[preset](catalogue.objects, catalogue.n_trials, catalogue.knobs, catalogue.seed, verbose)
+    photos = _object_photos(preset, catalogue.objects, catalogue.seed) if preset != "nico" else {}
+    return TrialSet(trials, objects=catalogue.objects, multilabels=catalogue.multilabels, object_images=photos,
+                    provenance=catalogue.provenance)
+
+
+@dataclass(frozen=True)
+class Catalogue:
+    """What :func:`simulate` draws before any trial: the checked knobs and seed, the object table and its labels."""
+
+    preset: str
+    n_trials: int
+    knobs: dict
+    seed: int
+    objects: pd.DataFrame
+    multilabels: dict[str, pd.DataFrame]
+    provenance: dict[str, str]
+
+
+def make_catalogue(preset: str, n_objects: int | None, n_trials: int | None, size: str, difficulty: str,
+                   random_state: int | None) -> Catalogue:
+    """Check :func:`simulate`'s arguments and draw the object catalogue and its labels (small tables)."""
     if preset not in PRESETS:
         raise ValueError(f"preset must be one of {list(PRESETS)}, got {preset!r}")
     if size not in SIZES[preset]:
@@ -220,7 +249,6 @@ def simulate(
     check_corpus_size(n_objects, n_trials)
     n_objects, n_trials = int(n_objects), int(n_trials)
     objects = make_objects(n_objects, kind=preset, difficulty=difficulty, random_state=seed)
-    trials = _RUNNERS[preset](objects, n_trials, knobs, seed, verbose)
     multilabels = {}
     if preset == "phac":
         multilabels["adjectives"] = rate_adjectives(objects, rater_noise=knobs["raters"], random_state=seed)
@@ -228,7 +256,6 @@ def simulate(
         multilabels["materials"] = rate_adjectives(
             objects, adjectives=VHAC_MATERIALS, rater_noise=knobs["raters"], random_state=seed
         )
-    photos = _object_photos(preset, objects, seed) if preset != "nico" else {}
     provenance = {
         "source": "hapticlearn.sim.simulate",
         "preset": preset,
@@ -240,4 +267,4 @@ def simulate(
         "hapticlearn_version": __version__,
         "licence": "synthetic; CC0",
     }
-    return TrialSet(trials, objects=objects, multilabels=multilabels, object_images=photos, provenance=provenance)
+    return Catalogue(preset, n_trials, knobs, seed, objects, multilabels, provenance)

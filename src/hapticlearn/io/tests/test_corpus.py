@@ -17,8 +17,7 @@ from hapticlearn import TrialSet, read_trialset
 from hapticlearn.features import ChannelStatistics
 from hapticlearn.io import FormatError, H5LazyArray, ShardedTrialSet, open_corpus, transform_by_shard, write_corpus
 from hapticlearn.io._corpus import MANIFEST_NAME, shard_name
-from hapticlearn.sim import make_demo_trials, simulate
-from hapticlearn.sim._shards import iter_simulated_shards, simulate_corpus
+from hapticlearn.sim import iter_simulated_shards, make_demo_trials, simulate, simulate_corpus
 
 
 def _arrays_trialset(n_trials: int, *, n_objects: int = 3, seed: int = 0, prefix: str = "t", **kwargs) -> TrialSet:
