@@ -122,8 +122,8 @@ def register(app: typer.Typer) -> None:
 
 
 def _calibrate(out: Path, size: str, difficulty: str, seed: int, data_home: Path | None, overwrite: bool) -> None:
-    """``--calibrate``: the calibration report of :func:`hapticlearn.sim.calibrate` into the folder ``out``."""
-    from ..sim import calibrate
+    """``--calibrate``: :func:`hapticlearn.evaluation.calibrate_simulator`'s report into the folder ``out``."""
+    from ..evaluation import calibrate_simulator as calibrate
 
     if out.exists() and not out.is_dir():
         fail(f"{out}: --calibrate writes a folder, and this is a file")

@@ -30,6 +30,7 @@ from ..model_selection import (
     score_single,
     split_manifest,
 )
+from ._calibration import CalibrationReport, calibrate_simulator, sim_to_real
 from ._canary import permutation_interval, permute_labels_across_objects
 from ._evaluation import BASELINES, Evaluation, take
 from ._report import results_figures, write_results_report
@@ -40,6 +41,9 @@ from ._task import KINDS, Task, TaskData, get_task, list_tasks, register_task
 
 __all__ = [
     "BASELINES",
+    "CalibrationReport",
+    "calibrate_simulator",
+    "sim_to_real",
     "DEFAULT_SCORING",
     "Evaluation",
     "KINDS",

@@ -3,12 +3,12 @@
 :func:`simulate` builds whole corpora shaped like the papers' datasets (``"phac"``, ``"vhac"``,
 ``"nico"``, ``"vt"``) from a catalogue of objects with physical parameters (:func:`make_objects`)
 and models of the sensors and the controllers that explored them; ``docs/simulation.md`` describes
-each model and its limits. :func:`calibrate` measures the simulator against the real corpora (the
+each model and its limits. :func:`hapticlearn.evaluation.calibrate_simulator` measures the simulator
+against the real corpora (the
 ``calibrated`` difficulty, the default, is set from it). :func:`make_demo_trials` is the
 minimal generator kept for doctests.
 """
 
-from ._calibrate import CalibrationReport, calibrate, sim_to_real
 from ._demo import make_demo_trials
 from ._labels import PHAC2_ADJECTIVES, VHAC_MATERIALS, rate_adjectives
 from ._objects import COLOURS, DEFAULT_DIFFICULTY, DIFFICULTIES, FAMILIES, SHAPES, grade_properties, make_objects
@@ -19,9 +19,6 @@ __all__ = [
     "simulate",
     "simulate_corpus",
     "iter_simulated_shards",
-    "calibrate",
-    "sim_to_real",
-    "CalibrationReport",
     "check_corpus_size",
     "MAX_OBJECTS",
     "MAX_TRIALS_PER_OBJECT",

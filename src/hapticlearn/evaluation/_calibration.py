@@ -1,6 +1,9 @@
 """Calibration of the simulator against the real corpora: the same statistics on both, side by side.
 
-:func:`calibrate` computes, on a simulated corpus and on every real corpus present, (a) the PHAC static
+It lives in ``evaluation``, above ``sim``: the report simulates corpora and scores them with
+:class:`~hapticlearn.evaluation.Evaluation`, which itself builds its simulated tasks with ``sim``.
+
+:func:`calibrate_simulator` computes, on a simulated corpus and on every real corpus present, (a) the PHAC static
 features in penn mode against the stored Penn PHAC-2 features (per-feature Kolmogorov–Smirnov distance,
 intra-class correlation over objects, best single-feature AUC per adjective on held-out objects); (b) raw
 HOLD statistics against the 60 real HOLD trials and slide PAC spectra against the 1000 real slides;
@@ -31,7 +34,7 @@ __all__ = [
     "CalibrationReport",
     "GRADE_COUNTERPARTS",
     "PENN_EPS_SIM",
-    "calibrate",
+    "calibrate_simulator",
     "held_out_single_feature_auc",
     "icc",
     "ks_distance",
@@ -259,7 +262,7 @@ def slide_statistics(trials, roughness, *, ep: str, finger: str = "biotac0") -> 
 # -- the report ----------------------------------------------------------------------------------------------
 @dataclass
 class CalibrationReport:
-    """What :func:`calibrate` measured: the tidy ``table``, the Markdown ``summary``, figures and skipped corpora."""
+    """What :func:`calibrate_simulator` measured: the tidy ``table``, the Markdown ``summary``, figures, skips."""
 
     table: pd.DataFrame
     summary: str
@@ -304,8 +307,9 @@ def _honest_pipeline():
 def honest_f1(X, Y, groups, trial_ids, labels, *, data: str, random_state: int = 0, n_repeats: int = 2) -> pd.Series:
     """F1 per label of the honest pipeline (signed log, standardise, logistic regression) through
     :class:`~hapticlearn.evaluation.Evaluation` with the per-adjective object split of paper 004."""
-    from ..evaluation import Evaluation, Task, TaskData
     from ..model_selection import AdjectiveStratifiedObjectSplit
+    from ._evaluation import Evaluation
+    from ._task import Task, TaskData
 
     Y = np.asarray(Y).astype(int)
     groups = np.asarray(groups, dtype=object)
@@ -479,7 +483,7 @@ def _thumb(img: np.ndarray, size: int = 16) -> np.ndarray:
     return a.reshape(size, a.shape[0] // size, size, a.shape[1] // size).mean(axis=(1, 3)).ravel()
 
 
-def calibrate(
+def calibrate_simulator(
     out: str | os.PathLike | None = None,
     *,
     size: str = "default",
@@ -512,7 +516,7 @@ def calibrate(
     sim_trials, sim_features : optional
         A simulated ``phac`` corpus and its :func:`sim_penn_features`, to reuse instead of generating them.
     """
-    from ._simulate import simulate
+    from ..sim import simulate
 
     unknown = set(parts) - {"phac", "hold", "slide", "vt"}
     if unknown:
@@ -712,7 +716,9 @@ def sim_to_real(
 
     ``sim_features`` (one row per simulated trial, columns as ``PennFeatures.static``) and ``sim_labels`` (0/1
     per trial and adjective); ``real`` a :class:`~hapticlearn.datasets.PennFeatures`. Each domain is signed-log
-    transformed and standardised on its own (the features' units differ between the two). Folds: the per-adjective
+    transformed and standardised on its own (the features' units differ between the two): the simulated features
+    on all of them (they are all training data), the real ones on each fold's real *training* objects only, so no
+    statistic of a test object reaches the model, not even a label-free one. Folds: the per-adjective
     object split of paper 004 on the real objects, the same folds for every arm. Returns one row per arm and
     adjective with the test F1 (mean over folds), beside the chance (prevalence) and majority (0) baselines.
     """
@@ -723,7 +729,7 @@ def sim_to_real(
 
     common = [c for c in sim_features.columns if c in real.static.columns]
     Xs = StandardScaler().fit_transform(signed_log(sim_features[common].to_numpy(float)))
-    Xr = StandardScaler().fit_transform(signed_log(real.static[common].to_numpy(float)))
+    Xr_raw = signed_log(real.static[common].to_numpy(float))
     Yr = real.labels()
     splitter = AdjectiveStratifiedObjectSplit(n_repeats=n_repeats, random_state=random_state)
     rows = []
@@ -733,10 +739,13 @@ def sim_to_real(
         ys = sim_labels[adj].to_numpy(int)
         yr = Yr[:, j]
         scores: dict[str, list[float]] = {"sim_only": [], "real_only": [], "real_plus_sim": [], "chance": []}
-        for train, test in splitter.split(Xr, yr, real.groups):
+        for train, test in splitter.split(Xr_raw, yr, real.groups):
             check_split(splitter, real.groups, train, test)
             if yr[test].sum() == 0:
                 continue
+            Xr = np.empty_like(Xr_raw)
+            scaler = StandardScaler().fit(Xr_raw[train])
+            Xr[train], Xr[test] = scaler.transform(Xr_raw[train]), scaler.transform(Xr_raw[test])
             arms = {"sim_only": (Xs, ys), "real_only": (Xr[train], yr[train]),
                     "real_plus_sim": (np.vstack([Xr[train], Xs]), np.concatenate([yr[train], ys]))}  # fmt: skip
             for arm, (Xt, yt) in arms.items():

@@ -8,10 +8,9 @@ import pytest
 from typer.testing import CliRunner
 
 from hapticlearn.cli import app
-from hapticlearn.sim import DIFFICULTIES, grade_properties, make_objects
-from hapticlearn.sim._calibrate import (
+from hapticlearn.evaluation._calibration import (
     _auc_columns,
-    calibrate,
+    calibrate_simulator,
     held_out_single_feature_auc,
     hold_statistics,
     icc,
@@ -19,6 +18,14 @@ from hapticlearn.sim._calibrate import (
     signed_log,
     single_feature_tree_f1,
 )
+from hapticlearn.sim import DIFFICULTIES, grade_properties, make_objects, simulate
+
+calibrate = calibrate_simulator
+
+
+@pytest.fixture(scope="module")
+def phac_tiny():
+    return simulate("phac", size="tiny", random_state=0)
 
 
 def test_icc_golden():
@@ -83,7 +90,6 @@ def test_calibrated_is_a_documented_preset_and_the_old_ones_keep_their_knobs():
 
 
 def test_calibrated_is_medium_where_there_is_nothing_to_calibrate_against():
-    from hapticlearn.sim import simulate
 
     a = simulate("nico", n_objects=3, n_trials=2)
     b = simulate("nico", n_objects=3, n_trials=2, difficulty="medium")
@@ -146,3 +152,34 @@ def test_full_report_on_tiny_presets(tmp_path, shared_datasets):
         report.table.loc[report.table["statistic"] == "tree1_f1_grade", "item"]
     )
     assert all(p.stat().st_size < 200_000 for p in report.figures.values())
+
+
+class _FakePenn:
+    """The part of ``PennFeatures`` that :func:`sim_to_real` reads: 12 objects × 5 trials, two adjectives."""
+
+    def __init__(self, X: np.ndarray, Y: np.ndarray, groups: np.ndarray) -> None:
+        self.static = pd.DataFrame(X, columns=["f0", "f1"])
+        self.adjective_names = ["soft", "hard"]
+        self.groups = groups
+        self._Y = Y
+
+    def labels(self) -> np.ndarray:
+        return self._Y
+
+
+def test_sim_to_real_arms_on_separable_data():
+    from hapticlearn.evaluation import sim_to_real
+
+    rng = np.random.default_rng(0)
+    groups = np.repeat([f"o{i}" for i in range(12)], 5)
+    soft = np.repeat(np.arange(12) % 2, 5)
+    Y = np.column_stack([soft, 1 - soft])
+    X = np.column_stack([soft * 4.0 + rng.normal(0, 0.1, 60), rng.normal(0, 1, 60)])
+    sim_X = pd.DataFrame(X * 3.0 + 1.0, columns=["f0", "f1"])  # another scale: each domain standardised on its own
+    sim_Y = pd.DataFrame(Y, columns=["soft", "hard"])
+    table = sim_to_real(sim_X, sim_Y, _FakePenn(X, Y, groups), n_repeats=2, random_state=0)
+    f1 = table.pivot(index="adjective", columns="arm", values="f1")
+    assert set(f1.columns) == {"sim_only", "real_only", "real_plus_sim", "chance", "majority"}
+    assert (f1[["sim_only", "real_only", "real_plus_sim"]] == 1.0).all().all()
+    assert (f1["majority"] == 0.0).all() and np.allclose(f1["chance"], 0.5)
+    assert table.groupby("adjective")["n_folds"].nunique().eq(1).all()  # every arm on the same folds
