@@ -1,8 +1,8 @@
 """A real Dask cluster (two worker processes): feature extraction and evaluation equal the single-process run.
 
 One ``distributed.LocalCluster`` for the module (starting one costs seconds); joblib reaches it through
-``joblib.parallel_config(backend="dask")``, the route ``docs/scale-out.md`` documents for any cluster. ``slow``:
-on the shared 2-core machine the cluster start and the workers' first import of hapticlearn take ~30 s.
+``joblib.parallel_config(backend="dask")``, the route ``docs/scale-out.md`` documents for any cluster. About
+12 s of wall time on a quiet 2-core machine (the cluster start and the workers' first import of hapticlearn).
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ from hapticlearn.features import _phac_static as ps
 from hapticlearn.sim import make_demo_trials
 
 distributed = pytest.importorskip("distributed")
-pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")

@@ -130,10 +130,9 @@ def test_cli_reports_an_unreachable_server_in_one_line(tmp_path):
 
 
 # ----------------------------------------------------------------------------- real PostgreSQL server
-# Worker processes start from a fork server that imports torch once per session (about 10 s of wall time on
-# the loaded 2-core machine), hence the tests that fit models are ``slow``; the default suite keeps the server,
-# the storage errors, the claim lock and the counting logic (about 11 s of wall, 3 s of CPU at load 15).
-@pytest.mark.slow
+# Worker processes start from a fork server that imports torch once per session; the four studies below take
+# about 27 s of wall time together on a quiet 2-core machine, and run in the default suite: CI exercises the
+# real server, real worker processes and a real SIGKILL.
 def test_two_workers_on_postgres_finish_each_trial_once(postgres_db):
     X, y, groups = _data()
     study = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=6, storage=postgres_db,
@@ -173,7 +172,6 @@ def test_claim_lock_is_exclusive_on_postgres_and_sqlite(postgres_db, tmp_path):
         fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)  # free again
 
 
-@pytest.mark.slow
 def test_resume_on_postgres_keeps_completed_trials(postgres_db):
     X, y, groups = _data()
     first = tune(_template(), X, y, groups=groups, space=SPACE, n_trials=2, storage=postgres_db, study_name="r",
@@ -189,7 +187,6 @@ def test_resume_on_postgres_keeps_completed_trials(postgres_db):
     assert [t.params for t in memory.trials] == [p for _, p, _ in kept]
 
 
-@pytest.mark.slow
 def test_killed_worker_trial_is_failed_and_retried(postgres_db):
     X, y, groups = _data(shape=(4, 40))
     template = _template(max_epochs=25)  # trials of a second or so: the kill lands inside one
@@ -238,7 +235,6 @@ def _wait_for_study(url, timeout=120.0) -> bool:
 
 
 # ----------------------------------------------------------------------------- SQLite, the default
-@pytest.mark.slow
 def test_sqlite_default_with_two_workers_from_the_cli(tmp_path):
     from typer.testing import CliRunner
 
