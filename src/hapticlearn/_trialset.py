@@ -130,6 +130,16 @@ def _warn_downsampled(blocks: Mapping[tuple[str, str], list[tuple[float, int]]],
     )
 
 
+
+def merge_provenance(provenances: Sequence[dict[str, str]]) -> dict[str, str]:
+    """Provenance of joined TrialSets: a key whose values differ keeps every value, in order, joined by ``" | "``."""
+    merged: dict[str, str] = {}
+    for provenance in provenances:
+        for key, value in provenance.items():
+            values = merged[key].split(" | ") if key in merged else []
+            merged[key] = " | ".join(values if value in values else [*values, value])
+    return merged
+
 class TrialSet:
     """An ordered collection of :class:`Trial` with metadata and object-level labels.
 
@@ -407,17 +417,12 @@ class TrialSet:
                     if view in merged and merged[view] is not image and not np.array_equal(merged[view], image):
                         raise ValueError(f"object {obj!r} has two different images named {view!r}; rename one")
                     merged[view] = image
-        provenance: dict[str, str] = {}
-        for ts in trialsets:  # a key whose values differ keeps them all, in order
-            for key, value in ts.provenance.items():
-                values = provenance.get(key, "").split(" | ") if key in provenance else []
-                provenance[key] = " | ".join(values if value in values else [*values, value])
         return cls(
             [t for ts in trialsets for t in ts],
             objects=objects,
             multilabels=multilabels,
             object_images=images,
-            provenance=provenance,
+            provenance=merge_provenance([ts.provenance for ts in trialsets]),
         )
 
     # -- arrays and labels ------------------------------------------------------------------

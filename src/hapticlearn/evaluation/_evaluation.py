@@ -24,13 +24,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import sklearn
-from joblib import Parallel, delayed, effective_n_jobs
+from joblib import effective_n_jobs
 from sklearn.base import clone
 from sklearn.dummy import DummyClassifier
 from sklearn.utils.metadata_routing import get_routing_for_object
 
 from ..model_selection import check_split, split_manifest
 from ..utils import logger, progress, run_record, to_jsonable, write_json
+from ..utils._parallel import run_batches
 from ._results import Results, straddling_warnings, uncomputed_metric_warnings, unseen_class_warnings
 from ._scoring import aligned, check_scoring, score
 from ._task import Task, TaskData, get_task
@@ -365,10 +366,7 @@ class Evaluation:
                 desc = f"{self.task.name} {name}" + (f" [{scope}]" if scope else "")
                 entries.extend(_fit_fold(*job, *common) for job in progress(list(group), desc=desc))
             return entries
-        n_workers = effective_n_jobs(n_jobs)
-        logger.info("%s: %d folds on %d workers", self.task.name, len(jobs), n_workers)
-        tasks = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_fit_fold)(*job, *common) for job in jobs)
-        return list(progress(tasks, desc=f"{self.task.name}: folds ({n_workers} workers)", total=len(jobs)))
+        return run_batches(_fit_fold, [(*job, *common) for job in jobs], n_jobs=n_jobs, desc=f"{self.task.name}: folds")
 
     def _rows(self, entry, scoring, kind, data: TaskData, fold: dict, leaky: bool) -> pd.DataFrame:
         yt, yp = aligned(entry["y_true"], entry["y_pred"])

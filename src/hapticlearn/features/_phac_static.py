@@ -24,11 +24,6 @@ __all__ = ["PHACStaticFeatures", "PENN_STATIC_NAMES", "penn_static_features", "T
 TRIALS_PER_TASK = 8
 
 
-def _static_batch(fx: PHACStaticFeatures, trials: Sequence[Trial]) -> tuple[np.ndarray, list[str]]:
-    """Rows of one batch and the EPs it found without a tool-frame height (warned once by the caller: a worker's
-    warnings would be lost, and ``warnings.catch_warnings`` is not thread-safe)."""
-    return fx._rows(trials)
-
 #: The 47 stored Penn column names, in stored order (``phac2-penn-bolt-features/_derived/feature_columns.csv``).
 PENN_STATIC_NAMES: tuple[str, ...] = (
     *(f"{f}_f{k}" for f in ("pdc_rise_count", "pdc_area", "pdc_max") for k in (0, 1)),
@@ -421,7 +416,7 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
         self._check_modalities(X)
         batches = [range(i, min(i + TRIALS_PER_TASK, len(X))) for i in range(0, len(X), TRIALS_PER_TASK)]
         parts = run_batches(
-            _static_batch, [(self, [X[i] for i in batch]) for batch in batches], n_jobs=self.n_jobs,
+            PHACStaticFeatures._rows, [(self, [X[i] for i in batch]) for batch in batches], n_jobs=self.n_jobs,
             desc="PHAC static features",
         )
         out = np.concatenate([rows for rows, _ in parts]) if parts else np.empty((0, self.feature_names_out_.size))
@@ -449,7 +444,8 @@ class PHACStaticFeatures(TransformerMixin, BaseEstimator):
 
     def _rows(self, trials: Sequence[Trial]) -> tuple[np.ndarray, list[str]]:
         """Feature rows of ``trials`` (in modern mode every TDC time constant of the batch fitted at once), and
-        the EPs where a trial has no tool-frame height."""
+        the EPs where a trial has no tool-frame height (warned once by ``transform``: a worker's warnings would
+        be lost, and ``warnings.catch_warnings`` is not thread-safe)."""
         inputs = [[self._ep_inputs(trial, ep) for ep in self.eps_] for trial in trials]
         taus = None
         if self.mode == "modern":

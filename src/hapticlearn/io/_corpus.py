@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from .._trialset import TrialSet, _merge_tables
+from .._trialset import TrialSet, _merge_tables, merge_provenance
 from .._version import __version__
 from ..utils._logging import logger, progress
 from ._hdf5_atomic import clean_stale_temps, new_temp, publish
@@ -359,11 +359,7 @@ def open_corpus(
             merged = images.setdefault(obj, {})
             for view, image in views.items():
                 merged.setdefault(view, image)
-    provenance: dict[str, str] = {}
-    for ts in parts:  # as TrialSet.concatenate: a key whose values differ keeps them all, in order
-        for key, value in ts.provenance.items():
-            values = provenance[key].split(" | ") if key in provenance else []
-            provenance[key] = " | ".join(values if value in values else [*values, value])
+    provenance = merge_provenance([ts.provenance for ts in parts])  # as TrialSet.concatenate
     bounds, start = [], 0
     for ts in parts:
         bounds.append((start, start + len(ts)))
